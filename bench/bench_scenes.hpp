@@ -26,6 +26,7 @@
 #include <cstdlib>
 
 #include "deckland/core/frames.hpp"
+#include "deckland/core/so3.hpp"
 #include "deckland/core/types.hpp"
 #include "deckland/sim/geometric_camera.hpp"
 #include "deckland/sim/random.hpp"
@@ -149,5 +150,13 @@ struct Scene {
 /// The one tag the planar-pose benchmarks use: outer tag 10 (0.30 m) of the
 /// 8-tag view at 3 m, about 53 px across.
 inline constexpr int kPlanarTagId = 10;
+
+/// A frame-old prior of a scene: its true pose moved by 3 cm and 0.02 rad.
+[[nodiscard]] inline Transform3<double> frame_old_prior(const Scene& sc) {
+  Transform3<double> prior = sc.camera_T_platform;
+  prior.linear() = so3_exp<double>(Vec3<double>(0.01, -0.015, 0.005)) * prior.linear();
+  prior.translation() += Vec3<double>(0.03, -0.02, 0.01);
+  return prior;
+}
 
 }  // namespace deckland::bench

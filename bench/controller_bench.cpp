@@ -1,12 +1,14 @@
 // bench/controller_bench.cpp — LandingController::step and push_tags with 13 tags fused by Joint.
 //
-// A steady input stream (no closed loop: the simulated world does not exist
-// yet, so the vehicle does not move): the vehicle hovers with its camera
+// A steady input stream, not the closed loop (that is sim_bench.cpp's
+// Sim_ControlTick): the vehicle hovers with its camera
 // 1.05 m above the centre of a still pad (the 13-tag view of
 // bench_scenes.hpp), gear 0.95 m above the pad. Every 50 Hz tick: its
 // vehicle state; the ultrasonic on 3 ticks of 5 (30 Hz) reading 1.05 m with
 // 5 mm noise; a camera frame on 2 ticks of 5 (20 Hz, exposed 50 ms before
-// arrival) with 13 tags fused by Joint (the default method); then step().
+// arrival) with 13 tags fused by Joint (the default method) with its direct
+// path turned on (FusionParams' default; LandingParams turns it off) from the
+// previous frame's pose, which push_tags passes as the prior; then step().
 // Params: placement distance 0.05 m (so that the vehicle above the pad
 // counts as placed) and a compensation time-out of 1e6 s, so the machine
 // goes Rendezvous -> Initialization -> Tracking -> Compensation and stays
@@ -53,6 +55,7 @@ class ControllerRig {
   static deckland::LandingParams<double> params() {
     deckland::LandingParams<double> p;
     p.fusion.method = deckland::FusionMethod::Joint;
+    p.fusion.joint_direct_seed = true;  // off in LandingParams' defaults (see there); timed here as the fusion's default
     p.placement.distance_m = 0.05;
     p.fsm.compensation_timeout_s = 1e6;
     return p;
@@ -151,8 +154,12 @@ void BM_Controller_PushTags13Joint(benchmark::State& state) {
   rig.reset_counts();
   double flops_fusion = 0.0;
   {
+    // with the prior the controller passes: the previous frame's pose (Joint's warm start)
     const deckland::PoseFusion<double> fusion(bench::pad(), bench::camera());
-    for (const auto& f : bench::scene(13).frames) flops_fusion += bench::fusion_flops(fusion, f, deckland::FusionMethod::Joint);
+    const deckland::Transform3<double> prior = rig.controller().last_fusion().camera_T_platform;
+    for (const auto& f : bench::scene(13).frames) {
+      flops_fusion += bench::fusion_flops(fusion, f, deckland::FusionMethod::Joint, &prior);
+    }
     flops_fusion /= static_cast<double>(bench::kFrames);
   }
   std::vector<double> calls;

@@ -93,9 +93,7 @@ void BM_DetectJoint_Adaptive(benchmark::State& state) {
   }
   deckland::adapters::AdaptiveTagDetector<double> det(bench::pad(), bench::camera());
   const deckland::PoseFusion<double> fusion(bench::pad(), bench::camera());
-  deckland::Transform3<double> prior = bench::scene(n).camera_T_platform;
-  prior.linear() = deckland::so3_exp<double>(deckland::Vec3<double>(0.01, -0.015, 0.005)) * prior.linear();
-  prior.translation() += deckland::Vec3<double>(0.03, -0.02, 0.01);
+  const deckland::Transform3<double> prior = bench::frame_old_prior(bench::scene(n));
   deckland::StaticVector<deckland::TagObservation<double>, 32> out;
   deckland::adapters::AdaptiveDetectionInfo info;
   int used = 0;

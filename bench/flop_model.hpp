@@ -68,71 +68,32 @@ inline constexpr double kFlopsLmCornerAsCoded = 271;
 /// One LM step attempt: damped normal matrix (18), LDLT (100) and solve (66),
 /// -delta (6), exp (133), R_new (45), t_new (3), |delta| (12), tests (4).
 inline constexpr double kFlopsLmAttempt = 18 + kFlopsLdlt6 + kFlopsLdlt6Solve + 6 + kFlopsSo3Exp + 45 + 3 + 12 + 4;
+/// One Newton decrement g^T H^-1 g after an accepted step: LDLT (100), solve (66), dot (11).
+inline constexpr double kFlopsLmDecrement = kFlopsLdlt6 + kFlopsLdlt6Solve + 11;
 /// End of refine_pose: re-orthonormalise via a quaternion (12 + 13 + 27), rms (3).
 inline constexpr double kFlopsLmFinish = kFlopsQuatFromMat + 13 + kFlopsQuatToMat + 3;
 
 struct RefineCount {
   int evaluations = 0;  ///< passes over the points (normal equations)
   int attempts = 0;     ///< LM step attempts (accepted or not)
+  int decrements = 0;   ///< Newton decrements (LDLT 6x6 and solve, g^T x: 100 + 66 + 11)
 };
 
-/// refine_pose's control flow, replayed to count its work (same calls, same tests).
+/// refine_pose's work on these inputs: it counts its own passes, attempts and decrements.
 inline RefineCount count_refine(const PinholeCamera<double>& cam, const Vec3<double>* X, const Vec2<double>* u, int n,
                                 const Transform3<double>& camera_T_model, const RefineParams<double>& p) {
+  Transform3<double> T = camera_T_model;
+  const RefineResult<double> rr = refine_pose<double>(cam, X, u, n, T, p);
   RefineCount c;
-  Mat3<double> R = camera_T_model.linear();
-  Vec3<double> t = camera_T_model.translation();
-  Mat6<double> H;
-  Vec6<double> g;
-  double cost, sum_sq;
-  ++c.evaluations;
-  if (!detail::reprojection_normal_equations(cam, X, u, n, R, t, p.huber_px, p.min_depth_m, H, g, cost, sum_sq)) return c;
-  double lambda = p.initial_lambda;
-  bool converged = false;
-  for (int it = 0; it < p.max_iterations && !converged; ++it) {
-    bool accepted_step = false;
-    for (int attempt = 0; attempt < 6 && !accepted_step; ++attempt) {
-      ++c.attempts;
-      Mat6<double> A = H;
-      A.diagonal() += lambda * (H.diagonal().array() + 1e-12).matrix();
-      const Eigen::LDLT<Mat6<double>> ldlt(A);
-      if (ldlt.info() != Eigen::Success) {
-        lambda *= 10;
-        continue;
-      }
-      const Vec6<double> delta = -ldlt.solve(g);
-      if (!delta.allFinite()) {
-        lambda *= 10;
-        continue;
-      }
-      const Mat3<double> R_new = so3_exp<double>(delta.tail<3>()) * R;
-      const Vec3<double> t_new = t + delta.head<3>();
-      Mat6<double> H_new;
-      Vec6<double> g_new;
-      double cost_new, sum_sq_new;
-      ++c.evaluations;
-      const bool ok = detail::reprojection_normal_equations(cam, X, u, n, R_new, t_new, p.huber_px, p.min_depth_m,
-                                                            H_new, g_new, cost_new, sum_sq_new);
-      if (ok && cost_new <= cost) {
-        R = R_new;
-        t = t_new;
-        H = H_new;
-        g = g_new;
-        converged = delta.norm() < p.step_tolerance || (cost - cost_new) <= 1e-12 * (1 + cost);
-        cost = cost_new;
-        lambda = std::max(lambda / 10, 1e-12);
-        accepted_step = true;
-      } else {
-        lambda *= 10;
-      }
-    }
-    if (!accepted_step) converged = true;
-  }
+  c.evaluations = rr.evaluations;
+  c.attempts = rr.attempts;
+  c.decrements = rr.decrements;
   return c;
 }
 
 [[nodiscard]] inline double refine_flops(const RefineCount& c, int n_points) {
-  return c.evaluations * n_points * kFlopsLmCorner + c.attempts * kFlopsLmAttempt + kFlopsLmFinish;
+  return c.evaluations * n_points * kFlopsLmCorner + c.attempts * kFlopsLmAttempt + c.decrements * kFlopsLmDecrement +
+         kFlopsLmFinish;
 }
 
 // ------------------------------------------------------------ planar pose
@@ -170,6 +131,7 @@ inline constexpr double kFlopsPlanarCommon =
     if (total != nullptr) {
       total->evaluations += c.evaluations;
       total->attempts += c.attempts;
+      total->decrements += c.decrements;
     }
   }
   return f;
@@ -209,8 +171,31 @@ inline constexpr double kFlopsRegularisedInverse = 8 + kFlopsLdlt6 + 6 * kFlopsL
 }
 
 [[nodiscard]] inline double fusion_flops(const PoseFusion<double>& fusion, const sim::GeometricCamera::Observations& obs,
-                                         FusionMethod method) {
-  const auto res = fusion.fuse(Span<TagObservation<double>>(obs.data(), obs.size()), method);
+                                         FusionMethod method, const Transform3<double>* prior = nullptr) {
+  const auto res = fusion.fuse(Span<TagObservation<double>>(obs.data(), obs.size()), method, prior);
+  if (res.seed == JointSeed::Prior || res.seed == JointSeed::LargestTag) {
+    // Joint's direct path: per valid tag the image bounds (16) and check_corners; gather (21 per
+    // corner); [the largest tag's unrefined planar pose and its candidates (2 x 63)]; LM: (1 +
+    // iterations) passes, one attempt and (but for the last) one Newton decrement per iteration (the iterations of a failed first seed
+    // included, its fit check not); the fit check of every tag (4 x (21 + 18 + 6 + 6) + 2);
+    // evaluate; covariance.
+    const int n_valid = res.n_used;
+    const int n_pts = 4 * n_valid;
+    double f = n_valid * (16 + kFlopsCheckCorners) + 21.0 * n_pts + (1 + res.iterations) * n_pts * kFlopsLmCorner +
+               res.iterations * kFlopsLmAttempt + std::max(res.iterations - 1, 0) * kFlopsLmDecrement + kFlopsLmFinish + n_valid * (4 * (21 + 18 + 6 + 6) + 2) +
+               evaluate_flops(n_valid, n_valid) + 5 + kFlopsRegularisedInverse + 36;
+    if (res.seed == JointSeed::LargestTag) {
+      std::size_t big = 0;
+      for (std::size_t i = 1; i < obs.size(); ++i) {
+        if (signed_area_px<double>(obs[i].corners_px) > signed_area_px<double>(obs[big].corners_px)) big = i;
+      }
+      PlanarPoseParams<double> pq = fusion.params().planar;
+      pq.refine = false;
+      f += planar_pose_flops(obs[big].corners_px, fusion.layout().find(obs[big].id)->size_m, pq) + kFlopsIsoInverse +
+           2 * kFlopsIsoIso;
+    }
+    return f;
+  }
   PlanarPoseParams<double> pp = fusion.params().planar;
   pp.refine = method != FusionMethod::Joint;
   int n_valid = 0;
@@ -231,9 +216,9 @@ inline constexpr double kFlopsRegularisedInverse = 8 + kFlopsLdlt6 + 6 * kFlopsL
     case FusionMethod::Joint: {
       f += robust_core_flops(n_valid, n_used);
       const int n_pts = 4 * n_used;
-      // gather (21 per corner); LM: (1 + iterations) passes, one attempt per iteration; one
+      // gather (21 per corner); LM: (1 + iterations) passes, one attempt and (but for the last) one decrement per iteration; one
       // re-selection (per tag 4 x (21 + 18 + 6 + 6) + 2, quaternion, 14); evaluate; covariance.
-      f += 21.0 * n_pts + (1 + res.iterations) * n_pts * kFlopsLmCorner + res.iterations * kFlopsLmAttempt +
+      f += 21.0 * n_pts + (1 + res.iterations) * n_pts * kFlopsLmCorner + res.iterations * kFlopsLmAttempt + std::max(res.iterations - 1, 0) * kFlopsLmDecrement +
            kFlopsLmFinish;
       f += n_valid * (4 * (21 + 18 + 6 + 6) + 2 + 14) + kFlopsQuatFromMat;
       f += evaluate_flops(n_valid, n_used) + 5 + kFlopsRegularisedInverse + 36;

@@ -5,6 +5,7 @@
 //  - cv::solvePnP(SOLVEPNP_SQPNP) on every corner of every tag (52 for 13
 //    tags; model points in the platform frame) followed by
 //    cv::solvePnPRefineLM, as a careful user would;
+//  - cv::solvePnPRefineLM alone from a frame-old prior (a tracking user's call);
 //  - cv::solvePnP(SOLVEPNP_IPPE_SQUARE) per tag (its corner order is
 //    deckland's: (-s/2, s/2), (s/2, s/2), (s/2, -s/2), (-s/2, -s/2)).
 // Same camera (K from PinholeCamera, no distortion; OpenCV's pixel centres
@@ -83,6 +84,34 @@ void sqpnp_bench(benchmark::State& state, bool refine) {
 void BM_OpenCV_SqpnpLM(benchmark::State& state) { sqpnp_bench(state, true); }
 void BM_OpenCV_Sqpnp(benchmark::State& state) { sqpnp_bench(state, false); }
 BENCHMARK(BM_OpenCV_SqpnpLM)->Arg(1)->Arg(4)->Arg(8)->Arg(13);
+
+// cv::solvePnPRefineLM alone from the frame-old prior of Fusion_JointPrior (a
+// tracking user's warm start: no SQPnP), for the warm-to-warm comparison.
+void BM_OpenCV_RefineLMFromPrior(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const auto& frames = cv_frames(n);
+  const cv::Mat K = camera_matrix();
+  const cv::Mat dist;
+  const deckland::Transform3<double> prior = bench::frame_old_prior(bench::scene(n));
+  cv::Mat R0(3, 3, CV_64F), r0, t0(3, 1, CV_64F);
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) R0.at<double>(i, j) = prior.linear()(i, j);
+    t0.at<double>(i) = prior.translation()(i);
+  }
+  cv::Rodrigues(R0, r0);
+  cv::Mat rvec = r0.clone(), tvec = t0.clone();
+  std::size_t k = 0;
+  for (auto _ : state) {
+    r0.copyTo(rvec);
+    t0.copyTo(tvec);
+    const CvFrame& f = frames[k];
+    cv::solvePnPRefineLM(f.object, f.image, K, dist, rvec, tvec);
+    benchmark::DoNotOptimize(tvec.data);
+    k = (k + 1) % bench::kFrames;
+  }
+  state.counters["corners"] = static_cast<double>(frames[0].object.size());
+}
+BENCHMARK(BM_OpenCV_RefineLMFromPrior)->Arg(13);
 BENCHMARK(BM_OpenCV_Sqpnp)->Arg(13);
 
 // SOLVEPNP_IPPE_SQUARE on every tag of the 13-tag frame (13 calls per

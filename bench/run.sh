@@ -89,7 +89,7 @@ def fmt_r(x):
     return "%.3g" % x
 
 notes_keys = ["tags_used", "tags_detected", "decimate", "detected_fraction", "passes", "lm_iterations", "lm_evaluations", "lm_attempts", "corners",
-              "in_compensation", "grid_per_push"]
+              "in_compensation", "grid_per_push", "seed_largest_tag", "seed_prior", "physics_ticks"]
 lines = []
 lines.append("| benchmark | time/call | ÷ PaperLinear | ÷ OpenCV peer (which) | flops | bound | measured ÷ bound | counters |")
 lines.append("|---|---:|---:|---:|---:|---:|---:|---|")
@@ -128,7 +128,11 @@ step, push, det1 = t("BM_Controller_Step13Joint"), t("BM_Controller_PushTags13Jo
 def verdict(ok):
     return "—" if ok is None else ("met" if ok else "**missed**")
 x = ratio(sq13, j13)
-targets.append("| Joint/13 at least 10x faster than SQPnP+LM on the same 52 corners | SQPnP+LM ÷ Joint = %s | %s |" % (fmt_r(x), verdict(None if x is None else x >= 10)))
+targets.append("| Joint/13 at least 10x faster than SQPnP+LM on the same 52 corners, no prior (the first frame) | SQPnP+LM ÷ Joint = %s | %s |" % (fmt_r(x), verdict(None if x is None else x >= 10)))
+x = ratio(sq13, t("BM_Fusion_JointPrior/13"))
+targets.append("| the same from a frame-old prior (every later frame: the controller passes the previous pose) | SQPnP+LM ÷ JointPrior = %s | %s |" % (fmt_r(x), verdict(None if x is None else x >= 10)))
+x = ratio(t("BM_OpenCV_RefineLMFromPrior/13"), t("BM_Fusion_JointPrior/13"))
+targets.append("| (no target) JointPrior/13 against OpenCV's LM alone from the same prior | RefineLM ÷ JointPrior = %s | — |" % fmt_r(x))
 x = ratio(r13, p13)
 targets.append("| Robust/13 at most 3x PaperLinear/13 | Robust ÷ PaperLinear = %s | %s |" % (fmt_r(x), verdict(None if x is None else x <= 3)))
 x = ratio(step, det1)

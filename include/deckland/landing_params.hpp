@@ -84,7 +84,12 @@ struct LandingParams {
   PinholeCamera<Scalar> camera{};  ///< 640x480, fx = fy = 530 (Raspicam v2)
 
   // ---------------------------------------------------------------- components
-  FusionParams<Scalar> fusion{};
+  /// The fusion's defaults but for Joint's direct path (joint_direct_seed), which the controller
+  /// keeps off: with every fault of `deckland-campaign --faults all` on (sea state 3, 1,000
+  /// landings over two seed sets) it landed 84.2 % against 86.5 % and hit the roll-bar twice
+  /// (never without it), while without faults it was even. Not understood yet; until it is,
+  /// every frame goes through the consensus of the planar poses.
+  FusionParams<Scalar> fusion = default_fusion();
   PadTrackerParams<Scalar> pad_tracker = default_pad_tracker();
   HeaveFilterParams<Scalar> heave = default_heave();
   DeckPredictorParams<Scalar> deck_predictor{};
@@ -190,6 +195,11 @@ struct LandingParams {
   /// is not enough.
   int contact_dead_zone_readings = 2;
 
+  static FusionParams<Scalar> default_fusion() noexcept {
+    FusionParams<Scalar> f;
+    f.joint_direct_seed = false;
+    return f;
+  }
   static PadTrackerParams<Scalar> default_pad_tracker() noexcept {
     PadTrackerParams<Scalar> p;
     p.min_position_sd_m = Scalar(0.005);

@@ -57,7 +57,7 @@ TEST(OpenCvPeer, JointPadPoseErrorIsNoLargerThanSqpnpOnTheSameCorners) {
   const cv::Mat K = (cv::Mat_<double>(3, 3) << cam.fx, 0, cam.cx, 0, cam.fy, cam.cy, 0, 0, 1);
   const cv::Mat dist;
   sim::Rng rng(8);
-  std::vector<double> joint_t, joint_r, sq_t, sq_r, sqlm_t, sqlm_r;
+  std::vector<double> joint_t, joint_r, warm_t, warm_r, sq_t, sq_r, sqlm_t, sqlm_r;
   int views = 0, views13 = 0;
   for (int v = 0; v < 100; ++v) {
     Transform3<double> truth;
@@ -76,9 +76,16 @@ TEST(OpenCvPeer, JointPadPoseErrorIsNoLargerThanSqpnpOnTheSameCorners) {
     ++views;
     views13 += obs.size() == 13 ? 1 : 0;
 
-    // WHEN Joint fuses them, and OpenCV solves the same corners with SQPnP, then refines with LM
+    // WHEN Joint fuses them (cold, and warm from a frame-old prior: the truth 3 cm and 0.02 rad
+    //      off), and OpenCV solves the same corners with SQPnP, then refines with LM
     const auto res = fusion.fuse(Span<TagObservation<double>>(obs.data(), obs.size()), FusionMethod::Joint);
     ASSERT_TRUE(res.ok()) << "view " << v;
+    Transform3<double> prior = truth;
+    prior.linear() = so3_exp<double>(Vec3<double>(0.01, -0.015, 0.005)) * prior.linear();
+    prior.translation() += Vec3<double>(0.03, -0.02, 0.01);
+    const auto warm = fusion.fuse(Span<TagObservation<double>>(obs.data(), obs.size()), FusionMethod::Joint, &prior);
+    ASSERT_TRUE(warm.ok()) << "view " << v;
+    EXPECT_EQ(warm.seed, JointSeed::Prior) << "view " << v;
     std::vector<cv::Point3d> X;
     std::vector<cv::Point2d> u;
     for (const auto& o : obs) {
@@ -115,12 +122,16 @@ TEST(OpenCvPeer, JointPadPoseErrorIsNoLargerThanSqpnpOnTheSameCorners) {
     }
     const double sq_rms = std::sqrt(ss / static_cast<double>(2 * X.size()));
     EXPECT_LE(res.reproj_rms_px, sq_rms + 1e-9) << "view " << v;
+    EXPECT_LE(warm.reproj_rms_px, sq_rms + 1e-9) << "view " << v;
 
     const PoseError ej = error_of(res.camera_T_platform.linear(), res.camera_T_platform.translation(), truth);
     const PoseError es = error_of(R_sq, t_sq, truth);
     const PoseError el = error_of(R_lm, t_lm, truth);
     joint_t.push_back(ej.t_m);
     joint_r.push_back(ej.r_rad);
+    const PoseError ew = error_of(warm.camera_T_platform.linear(), warm.camera_T_platform.translation(), truth);
+    warm_t.push_back(ew.t_m);
+    warm_r.push_back(ew.r_rad);
     sq_t.push_back(es.t_m);
     sq_r.push_back(es.r_rad);
     sqlm_t.push_back(el.t_m);
@@ -130,12 +141,13 @@ TEST(OpenCvPeer, JointPadPoseErrorIsNoLargerThanSqpnpOnTheSameCorners) {
   ASSERT_GE(views13, 30);
 
   const double mj_t = median(joint_t), mj_r = median(joint_r);
+  const double mw_t = median(warm_t), mw_r = median(warm_r);
   const double ms_t = median(sq_t), ms_r = median(sq_r);
   const double ml_t = median(sqlm_t), ml_r = median(sqlm_r);
   std::printf("median pad-pose error over %d views (%d with 13 tags): translation mm / rotation mrad\n", views,
               views13);
-  std::printf("  Joint           %.3f / %.3f\n  SQPnP           %.3f / %.3f\n  SQPnP + LM      %.3f / %.3f\n",
-              1e3 * mj_t, 1e3 * mj_r, 1e3 * ms_t, 1e3 * ms_r, 1e3 * ml_t, 1e3 * ml_r);
+  std::printf("  Joint           %.3f / %.3f\n  Joint, prior    %.3f / %.3f\n  SQPnP           %.3f / %.3f\n  SQPnP + LM      %.3f / %.3f\n",
+              1e3 * mj_t, 1e3 * mj_r, 1e3 * mw_t, 1e3 * mw_r, 1e3 * ms_t, 1e3 * ms_r, 1e3 * ml_t, 1e3 * ml_r);
 
   // THEN in every view Joint fits the corners at least as well as SQPnP (asserted above), and its
   //      median pad-pose errors are no larger than those of SQPnP followed by LM, the careful
@@ -145,6 +157,9 @@ TEST(OpenCvPeer, JointPadPoseErrorIsNoLargerThanSqpnpOnTheSameCorners) {
   //      pixel-error minimum, so neither is asserted against it.
   EXPECT_LE(mj_t, ml_t * (1.0 + 1e-3));
   EXPECT_LE(mj_r, ml_r * (1.0 + 1e-3));
+  //      The same for Joint from the prior (the call the benchmark's Fusion_JointPrior times).
+  EXPECT_LE(mw_t, ml_t * (1.0 + 1e-3));
+  EXPECT_LE(mw_r, ml_r * (1.0 + 1e-3));
 }
 
 }  // namespace

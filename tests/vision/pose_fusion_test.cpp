@@ -177,6 +177,124 @@ TEST(PoseFusion, ALoneTagIsFlaggedAmbiguousUnlessAPriorDecides) {
   }
 }
 
+// A prior as the controller passes it: the previous frame's pose, 3 cm and 0.02 rad off.
+Transform3<double> frame_old(const Transform3<double>& truth) {
+  Transform3<double> prior = truth;
+  prior.linear() = so3_exp<double>(Vec3<double>(0.01, -0.015, 0.005)) * prior.linear();
+  prior.translation() += Vec3<double>(0.03, -0.02, 0.01);
+  return prior;
+}
+
+TEST(PoseFusion, JointsDirectPathFromThePriorOrTheLargestTagIsAsAccurateAsTheConsensus) {
+  // GIVEN random views from 1 to 6 m with 0.5 px corner noise, with and without a frame-old prior
+  const Fusion fusion(reference_pad(), PinholeCamera<double>{});
+  FusionParams<double> consensus_params;
+  consensus_params.joint_direct_seed = false;
+  const Fusion consensus(reference_pad(), PinholeCamera<double>{}, consensus_params);
+  for (const bool with_prior : {true, false}) {
+    sim::Rng rng(12);
+    const JointSeed expected = with_prior ? JointSeed::Prior : JointSeed::LargestTag;
+    std::vector<double> err_direct, err_consensus;
+    int direct = 0, views = 0;
+    for (const double alt : {1.0, 3.0, 6.0}) {
+      for (int k = 0; k < 60; ++k) {
+        const Transform3<double> truth = test::random_view(rng, alt, 0.15 * alt, 0.2);
+        const auto obs = test::observe(fusion.layout(), fusion.camera(), truth, 0.5, rng);
+        if (obs.size() < 2) continue;
+        ++views;
+        const Transform3<double> prior_pose = frame_old(truth);
+        const Transform3<double>* prior = with_prior ? &prior_pose : nullptr;
+        // WHEN Joint fuses the frame, and the consensus path alone (the direct seed switched off)
+        const auto r = fusion.fuse(obs, FusionMethod::Joint, prior);
+        const auto c = consensus.fuse(obs, FusionMethod::Joint, prior);
+        ASSERT_EQ(r.status, Status::Ok);
+        ASSERT_EQ(c.status, Status::Ok);
+        EXPECT_EQ(c.seed, JointSeed::Consensus);
+        if (r.seed != expected) continue;
+        ++direct;
+        // THEN it uses the same tags, reports no planar solution, and lands where the consensus does
+        EXPECT_EQ(r.n_used, c.n_used);
+        for (const auto& t : r.tags) EXPECT_EQ(t.solution, -1);
+        EXPECT_FALSE(r.ambiguous);
+        const Vec6<double> sd = r.covariance.diagonal().cwiseSqrt();
+        EXPECT_LT(position_error(r.camera_T_platform, c.camera_T_platform), sd.head<3>().norm()) << alt << " m";
+        EXPECT_TRUE(is_covariance(r.covariance));
+        err_direct.push_back(position_error(r.camera_T_platform, truth));
+        err_consensus.push_back(position_error(c.camera_T_platform, truth));
+      }
+    }
+    // AND nearly every frame takes the direct path, with the consensus path's accuracy
+    EXPECT_GE(direct, views * 95 / 100) << to_string(expected);
+    std::sort(err_direct.begin(), err_direct.end());
+    std::sort(err_consensus.begin(), err_consensus.end());
+    const std::size_t mid = err_direct.size() / 2, p95 = err_direct.size() * 95 / 100;
+    std::printf("Joint seeded by %s: %d of %d frames direct; error median %.4f / %.4f m, p95 %.4f / %.4f m "
+                "(direct / consensus)\n",
+                to_string(expected), direct, views, err_direct[mid], err_consensus[mid], err_direct[p95],
+                err_consensus[p95]);
+    EXPECT_LE(err_direct[mid], 1.05 * err_consensus[mid]) << to_string(expected);
+    EXPECT_LE(err_direct[p95], 1.05 * err_consensus[p95]) << to_string(expected);
+  }
+}
+
+TEST(PoseFusion, JointFallsBackToTheConsensusWhenATagDoesNotFitFromItsSeed) {
+  // GIVEN a clean view with one false detection (valid id, corners 70 px off) and a frame-old prior
+  const Fusion fusion(reference_pad(), PinholeCamera<double>{});
+  FusionParams<double> cold_params;
+  cold_params.joint_direct_seed = false;
+  const Fusion cold(reference_pad(), PinholeCamera<double>{}, cold_params);
+  sim::Rng rng(13);
+  const Transform3<double> truth = looking_down_from(3.0);
+  auto obs = test::observe(fusion.layout(), fusion.camera(), truth, 0.3, rng);
+  ASSERT_GE(obs.size(), 6u);
+  for (auto& q : obs[0].corners_px) q += Vec2<double>(60.0, -35.0);
+  const Transform3<double> prior = frame_old(truth);
+  // WHEN Joint fuses it with the prior
+  const auto r = fusion.fuse(obs, FusionMethod::Joint, &prior);
+  // THEN the direct path is refused and the consensus gives exactly its own answer: the liar dropped
+  ASSERT_EQ(r.status, Status::Ok);
+  EXPECT_EQ(r.seed, JointSeed::Consensus);
+  const auto c = cold.fuse(obs, FusionMethod::Joint, &prior);
+  EXPECT_TRUE(matrices_near(r.camera_T_platform.matrix(), c.camera_T_platform.matrix(), 0.0));
+  EXPECT_EQ(r.tags[0].status, Status::InconsistentPose);
+  EXPECT_GE(r.tags[1].solution, 0);
+  EXPECT_LT(position_error(r.camera_T_platform, truth), 0.03);
+  // AND the same without a prior, also when the liar is the largest tag (the seed): both of its
+  //     planar poses fail the fit check
+  for (const bool liar_is_largest : {false, true}) {
+    auto lied = test::observe(fusion.layout(), fusion.camera(), truth, 0.3, rng);
+    std::size_t k = 0;
+    if (liar_is_largest) {
+      for (std::size_t i = 0; i < lied.size(); ++i) {
+        if (signed_area_px<double>(lied[i].corners_px) > signed_area_px<double>(lied[k].corners_px)) k = i;
+      }
+    }
+    for (auto& q : lied[k].corners_px) q += Vec2<double>(60.0, -35.0);
+    const auto n = fusion.fuse(lied, FusionMethod::Joint);
+    const auto nc = cold.fuse(lied, FusionMethod::Joint);
+    ASSERT_EQ(n.status, Status::Ok);
+    EXPECT_EQ(n.seed, JointSeed::Consensus) << liar_is_largest;
+    EXPECT_TRUE(matrices_near(n.camera_T_platform.matrix(), nc.camera_T_platform.matrix(), 0.0));
+    EXPECT_EQ(n.tags[k].status, Status::InconsistentPose);
+    EXPECT_LT(position_error(n.camera_T_platform, truth), 0.03);
+  }
+  // AND a prior that is far wrong (1 m and 1 rad off) still ends at the right pose, direct or not
+  Transform3<double> wrong = truth;
+  wrong.linear() = so3_exp<double>(Vec3<double>(0.0, 0.0, 1.0)) * wrong.linear();
+  wrong.translation() += Vec3<double>(1.0, 0.0, 0.0);
+  obs = test::observe(fusion.layout(), fusion.camera(), truth, 0.3, rng);
+  const auto w = fusion.fuse(obs, FusionMethod::Joint, &wrong);
+  ASSERT_EQ(w.status, Status::Ok);
+  EXPECT_LT(position_error(w.camera_T_platform, truth), 0.03) << to_string(w.seed);
+  // AND a prior behind the camera is refused by the LM, not followed
+  Transform3<double> behind = truth;
+  behind.translation().z() = -truth.translation().z();
+  const auto b = fusion.fuse(obs, FusionMethod::Joint, &behind);
+  ASSERT_EQ(b.status, Status::Ok);
+  EXPECT_NE(b.seed, JointSeed::Prior);
+  EXPECT_LT(position_error(b.camera_T_platform, truth), 0.03);
+}
+
 TEST(PoseFusion, MoreObservationsThanCapacityAreCountedNotExamined) {
   PoseFusion<double, 4> fusion(PadLayout<double, 4>(), PinholeCamera<double>{});
   EXPECT_EQ(fusion.config_status(), Status::InvalidLayout);  // empty layout
@@ -201,6 +319,11 @@ TEST(PoseFusion, InvalidConfigurationIsReportedByEveryCall) {
   const auto obs = test::observe(fusion.layout(), fusion.camera(), looking_down_from(2.0), 0.2, rng);
   EXPECT_EQ(fusion.fuse(obs).status, Status::InvalidParams);
   EXPECT_EQ(FusionParams<double>{}.validate(), nullptr);
+  for (const double tol : {-1e-9, 1.0, std::numeric_limits<double>::quiet_NaN()}) {
+    FusionParams<double> q;
+    q.joint_cost_tolerance = tol;
+    EXPECT_STREQ(q.validate(), "joint_cost_tolerance") << tol;
+  }
 }
 
 TEST(PoseFusion, FuseAllocatesNothing) {
@@ -209,10 +332,12 @@ TEST(PoseFusion, FuseAllocatesNothing) {
   const auto obs = test::observe(fusion.layout(), fusion.camera(), looking_down_from(2.0), 0.5, rng);
   const Transform3<double> prior = looking_down_from(2.0);
   for (const FusionMethod m : kMethods) {
-    test::NoAllocScope guard;
-    const auto r = fusion.fuse(obs, m, &prior);
-    EXPECT_EQ(guard.allocations(), 0u) << to_string(m);
-    EXPECT_EQ(r.status, Status::Ok);
+    for (const Transform3<double>* p : {&prior, static_cast<const Transform3<double>*>(nullptr)}) {
+      test::NoAllocScope guard;
+      const auto r = fusion.fuse(obs, m, p);
+      EXPECT_EQ(guard.allocations(), 0u) << to_string(m);
+      EXPECT_EQ(r.status, Status::Ok);
+    }
   }
 }
 

@@ -57,9 +57,12 @@ struct PlanarPoseResult {
   /// Both solutions, lowest reprojection error first. Valid when status is Ok.
   std::array<PlanarPoseSolution<Scalar>, 2> solutions{};
   [[nodiscard]] bool ok() const noexcept { return status == Status::Ok; }
-  /// rms of the second solution over the first's (>= 1); near 1 = ambiguous.
+  /// rms of the second solution over the first's, each floored at 1e-3 px
+  /// (no detector is that precise: two solutions that both fit to less are
+  /// alike, ratio 1, however their round-off compares); near 1 = ambiguous.
   [[nodiscard]] Scalar ambiguity_ratio() const noexcept {
-    return solutions[1].rms_px / std::max(solutions[0].rms_px, Scalar(1e-9));
+    constexpr Scalar kFloorPx = Scalar(1e-3);
+    return std::max(solutions[1].rms_px, kFloorPx) / std::max(solutions[0].rms_px, kFloorPx);
   }
 };
 

@@ -30,6 +30,9 @@ struct RefineParams {
   int max_iterations = 10;             ///< LM iterations (each one residual + Jacobian pass)
   Scalar huber_px = Scalar(0);         ///< Huber threshold on a corner's residual norm, px; 0 = plain least squares
   Scalar step_tolerance = Scalar(1e-9);  ///< stop when |delta| (m, rad) falls below this
+  /// ... or when a step lowers the cost by at most this fraction of (1 + cost),
+  /// or when the next Gauss–Newton step would (its Newton decrement g^T H^-1 g)
+  Scalar cost_tolerance = Scalar(1e-12);
   Scalar initial_lambda = Scalar(1e-4);  ///< LM damping, relative to diag(H)
   Scalar min_depth_m = Scalar(1e-3);   ///< points closer to the image plane than this are "behind the camera"
 };
@@ -39,8 +42,12 @@ struct RefineResult {
   using Scalar = Scalar_;
   Status status = Status::NotInitialized;  ///< Ok, BehindCamera, NonFinite, NotConverged, EmptyInput
   int iterations = 0;
+  int evaluations = 0;  ///< passes over the points (residuals and normal equations)
+  int attempts = 0;     ///< step attempts (accepted or not)
+  int decrements = 0;   ///< Newton decrements computed (one 6x6 LDLT and solve each)
   Scalar rms_px = Scalar(0);  ///< RMS of the per-coordinate residuals at the solution, px
   Scalar cost = Scalar(0);    ///< sum of weighted squared residuals, px^2
+  int n_downweighted = 0;     ///< points beyond huber_px at the solution (Huber weight < 1)
   /// J^T W J at the solution (px^-2 units per m or rad): sigma_px^2 * inverse
   /// is the pose covariance in the order [dt, dtheta].
   Mat6<Scalar> normal_matrix = Mat6<Scalar>::Zero();
@@ -55,11 +62,12 @@ template <typename Scalar>
                                                         const Vec2<Scalar>* u, int n, const Mat3<Scalar>& R,
                                                         const Vec3<Scalar>& t, Scalar huber_px, Scalar min_depth,
                                                         Mat6<Scalar>& H, Vec6<Scalar>& g, Scalar& cost,
-                                                        Scalar& sum_sq) noexcept {
+                                                        Scalar& sum_sq, int& n_down) noexcept {
   H.setZero();
   g.setZero();
   cost = Scalar(0);
   sum_sq = Scalar(0);
+  n_down = 0;
   for (int i = 0; i < n; ++i) {
     const Vec3<Scalar> RX = R * X[i];
     const Vec3<Scalar> P = RX + t;
@@ -69,7 +77,10 @@ template <typename Scalar>
     const Vec2<Scalar> r(cam.fx * xn + cam.cx - u[i].x(), cam.fy * yn + cam.cy - u[i].y());
     const Scalar r2 = r.squaredNorm();
     Scalar w = Scalar(1);
-    if (huber_px > Scalar(0) && r2 > huber_px * huber_px) w = huber_px / std::sqrt(r2);
+    if (huber_px > Scalar(0) && r2 > huber_px * huber_px) {
+      w = huber_px / std::sqrt(r2);
+      ++n_down;
+    }
     // d(pixel)/dP
     Eigen::Matrix<Scalar, 2, 3> dudP;
     dudP << cam.fx * iz, Scalar(0), -cam.fx * xn * iz,  //
@@ -123,7 +134,10 @@ template <typename Scalar>
   Mat6<Scalar> H;
   Vec6<Scalar> g;
   Scalar cost, sum_sq;
-  if (!detail::reprojection_normal_equations(cam, X, u, n, R, t, p.huber_px, p.min_depth_m, H, g, cost, sum_sq)) {
+  int n_down = 0;
+  ++res.evaluations;
+  if (!detail::reprojection_normal_equations(cam, X, u, n, R, t, p.huber_px, p.min_depth_m, H, g, cost, sum_sq,
+                                             n_down)) {
     // false for a point behind the camera, or for finite inputs whose residuals overflow
     bool in_front = true;
     for (int i = 0; i < n; ++i) in_front = in_front && (R * X[i] + t).z() > p.min_depth_m;
@@ -137,6 +151,7 @@ template <typename Scalar>
     // Try steps with growing damping until the cost goes down (at most a few).
     bool accepted_step = false;
     for (int attempt = 0; attempt < 6 && !accepted_step; ++attempt) {
+      ++res.attempts;
       Mat6<Scalar> A = H;
       A.diagonal() += lambda * (H.diagonal().array() + Scalar(1e-12)).matrix();
       const Eigen::LDLT<Mat6<Scalar>> ldlt(A);
@@ -154,16 +169,27 @@ template <typename Scalar>
       Mat6<Scalar> H_new;
       Vec6<Scalar> g_new;
       Scalar cost_new, sum_sq_new;
+      int n_down_new = 0;
+      ++res.evaluations;
       const bool ok = detail::reprojection_normal_equations(cam, X, u, n, R_new, t_new, p.huber_px, p.min_depth_m,
-                                                            H_new, g_new, cost_new, sum_sq_new);
+                                                            H_new, g_new, cost_new, sum_sq_new, n_down_new);
       if (ok && cost_new <= cost) {
         R = R_new;
         t = t_new;
         H = H_new;
         g = g_new;
-        converged = delta.norm() < p.step_tolerance || (cost - cost_new) <= Scalar(1e-12) * (Scalar(1) + cost);
+        converged = delta.norm() < p.step_tolerance || (cost - cost_new) <= p.cost_tolerance * (Scalar(1) + cost);
+        if (!converged && it + 1 < p.max_iterations) {
+          // the decrease the next Gauss–Newton step would bring: when negligible, do not take it
+          ++res.decrements;
+          const Eigen::LDLT<Mat6<Scalar>> l(H);
+          const Scalar decrement = g.dot(l.solve(g));
+          converged = l.info() == Eigen::Success && std::isfinite(decrement) && decrement >= Scalar(0) &&
+                      decrement <= p.cost_tolerance * (Scalar(1) + cost_new);
+        }
         cost = cost_new;
         sum_sq = sum_sq_new;
+        n_down = n_down_new;
         lambda = std::max(lambda / Scalar(10), Scalar(1e-12));
         accepted_step = true;
       } else {
@@ -179,6 +205,7 @@ template <typename Scalar>
   res.cost = cost;
   res.rms_px = std::sqrt(sum_sq / Scalar(2 * n));
   res.normal_matrix = H;
+  res.n_downweighted = n_down;
   res.status = converged ? Status::Ok : Status::NotConverged;
   return res;
 }

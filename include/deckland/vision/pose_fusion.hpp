@@ -25,6 +25,17 @@
 //                 Huber-weighted; tags whose corners do not fit the joint pose
 //                 are dropped, consistent ones re-admitted; the covariance is
 //                 sigma^2 (J^T J)^-1 from the normal matrix.
+//                 The direct path (joint_direct_seed, on by default) first
+//                 runs the LM over every tag that passes the corner checks
+//                 from one seed: the prior (e.g. the previous frame's pose),
+//                 or without one, with two or more tags, the best planar
+//                 pose of the largest tag (then its second). Its result is
+//                 kept only when the LM ends at a pose (as the consensus
+//                 path's, possibly after joint_max_iterations) that every
+//                 such tag fits (RMS < joint_reject_rms_px): the consensus
+//                 would have kept the same tags. Otherwise (an outlier, a
+//                 wrong seed) the frame is fused by the consensus path
+//                 above. result.seed says which path delivered.
 //
 // fuse() is noexcept, allocates nothing and answers every bad input (empty
 // set, unknown or duplicate id, NaN corners, degenerate corners, zero area) by
@@ -66,6 +77,20 @@ enum class FusionMethod : std::uint8_t { PaperLinear, Robust, Joint };
   return "unknown";
 }
 
+/// Where Joint's LM started: the consensus of every tag's planar poses, or
+/// the direct path's seed (the prior; the largest tag's planar pose).
+enum class JointSeed : std::uint8_t { None, Consensus, Prior, LargestTag };
+
+[[nodiscard]] constexpr const char* to_string(JointSeed s) noexcept {
+  switch (s) {
+    case JointSeed::None: return "None";
+    case JointSeed::Consensus: return "Consensus";
+    case JointSeed::Prior: return "Prior";
+    case JointSeed::LargestTag: return "LargestTag";
+  }
+  return "unknown";
+}
+
 /// True for the three enumerators (a FusionMethod cast from a corrupt integer is not).
 [[nodiscard]] constexpr bool valid_method(FusionMethod m) noexcept {
   return m == FusionMethod::PaperLinear || m == FusionMethod::Robust || m == FusionMethod::Joint;
@@ -96,9 +121,15 @@ struct FusionParams {
   /// Joint: Huber threshold on a corner's residual (px) and iterations.
   Scalar joint_huber_px = Scalar(2);
   int joint_max_iterations = 10;
+  /// Joint: the LM stops when a step lowers the cost by at most this fraction
+  /// of (1 + cost) (RefineParams::cost_tolerance).
+  Scalar joint_cost_tolerance = Scalar(1e-8);
   /// Joint: a tag whose corners reproject (RMS) worse than this at the joint
   /// pose is dropped (InconsistentPose), px.
   Scalar joint_reject_rms_px = Scalar(3);
+  /// Joint: try the LM from one seed first (the prior, else the largest
+  /// tag's planar pose); the consensus path when a tag does not fit (see the top).
+  bool joint_direct_seed = true;
   PlanarPoseParams<Scalar> planar{};
 
   /// nullptr when every field is valid, else the name of the first bad field
@@ -117,6 +148,8 @@ struct FusionParams {
     if (!(std::isfinite(ambiguity_ratio) && ambiguity_ratio >= Scalar(1))) return "ambiguity_ratio";
     if (!nonneg(joint_huber_px)) return "joint_huber_px";
     if (joint_max_iterations < 1 || joint_max_iterations > 100) return "joint_max_iterations";
+    if (!(std::isfinite(joint_cost_tolerance) && joint_cost_tolerance >= Scalar(0) && joint_cost_tolerance < Scalar(1)))
+      return "joint_cost_tolerance";
     if (!pos(joint_reject_rms_px)) return "joint_reject_rms_px";
     if (!nonneg(planar.min_area_px2)) return "planar.min_area_px2";
     if (!(std::isfinite(planar.min_corner_sine) && planar.min_corner_sine >= Scalar(0) &&
@@ -133,7 +166,7 @@ struct TagReport {
   int id = -1;
   Status status = Status::NotInitialized;  ///< Ok = used; otherwise why it was not
   Scalar area_px2 = Scalar(0);             ///< image area (the paper's a_i)
-  int solution = -1;                       ///< planar solution used (0 = best reprojection), -1 = none
+  int solution = -1;  ///< planar solution used (0 = best reprojection), -1 = none (also: a warm-started Joint)
   Scalar rms_px = Scalar(0);               ///< corner reprojection RMS at the fused pose, px
 };
 
@@ -150,6 +183,7 @@ struct FusionResult {
   bool ambiguous = false;                ///< one tag, two solutions explaining it alike, no prior
   Scalar reproj_rms_px = Scalar(0);      ///< over the corners of the used tags
   int iterations = 0;                    ///< Joint: LM iterations
+  JointSeed seed = JointSeed::None;      ///< Joint: where its LM started (None for the other methods)
   std::size_t n_dropped = 0;             ///< observations beyond MaxTags (not examined)
   StaticVector<TagReport<Scalar>, MaxTags> tags;  ///< one per examined observation, in input order
 
@@ -173,7 +207,10 @@ class PoseFusion {
   using Params = FusionParams<Scalar>;
 
   PoseFusion(const Layout& layout, const PinholeCamera<Scalar>& camera, const Params& params = {}) noexcept
-      : layout_(layout), camera_(camera), params_(params) {
+      : layout_(layout),
+        camera_(camera),
+        params_(params),
+        cos_half_consensus_(std::cos(params.consensus_angle_rad / Scalar(2))) {
     if (layout_.status() != Status::Ok || layout_.empty()) {
       config_status_ = Status::InvalidLayout;
     } else if (!camera_.valid() || params_.validate() != nullptr) {
@@ -216,8 +253,16 @@ class PoseFusion {
     if (prior != nullptr && !(prior->matrix().allFinite() && is_rotation<Scalar>(prior->linear(), Scalar(1e-3)))) {
       prior = nullptr;  // a bad prior is ignored, never trusted
     }
+    if (method == FusionMethod::Joint && params_.joint_direct_seed) {
+      Work w;
+      examine(obs, PlanarMode::None, res, w);
+      if (w.n_valid == 0) return finish(res, first_failure(res));
+      if (fuse_joint_direct(res, w, prior)) return finish(res, Status::Ok);
+      res = Result{};  // a tag does not fit, or no seed: the consensus path
+      res.method = method;
+    }
     Work w;
-    examine(obs, method != FusionMethod::Joint, res, w);
+    examine(obs, method == FusionMethod::Joint ? PlanarMode::Unrefined : PlanarMode::Refined, res, w);
     if (w.n_valid == 0) {
       res.status = first_failure(res);
       return res;
@@ -231,6 +276,15 @@ class PoseFusion {
         if (res.status == Status::Ok) fuse_joint(res, w);
         break;
     }
+    return finish(res, res.status);
+  }
+
+ private:
+  enum class PlanarMode : std::uint8_t { None, Unrefined, Refined };
+
+  // The overall status; a failed or non-finite result gets the identity pose.
+  static Result& finish(Result& res, Status status) noexcept {
+    res.status = status;
     if (res.status == Status::Ok && !(res.camera_T_platform.matrix().allFinite() && res.covariance.allFinite())) {
       res.status = Status::NonFinite;
     }
@@ -242,7 +296,6 @@ class PoseFusion {
     return res;
   }
 
- private:
   struct Candidate {
     Transform3<Scalar> camera_T_platform;
     Quat<Scalar> q;  // of camera_T_platform's rotation, for fast comparisons
@@ -261,6 +314,7 @@ class PoseFusion {
     Span<Observation> obs;
     std::size_t n = 0;
     int n_valid = 0;
+    bool planar = true;  // the planar poses (and candidates) were solved
   };
 
   static Status first_failure(const Result& res) noexcept {
@@ -270,13 +324,15 @@ class PoseFusion {
     return Status::EmptyInput;
   }
 
-  // Per-tag checks, both planar solutions and their pad-pose candidates.
-  void examine(Span<Observation> obs, bool refine, Result& res, Work& w) const noexcept {
+  // Per-tag checks, both planar solutions and their pad-pose candidates
+  // (PlanarMode::None: the corner checks only, every valid tag an inlier).
+  void examine(Span<Observation> obs, PlanarMode mode, Result& res, Work& w) const noexcept {
     w.obs = obs;
     w.n = std::min(obs.size(), MaxTags);
+    w.planar = mode != PlanarMode::None;
     res.n_dropped = obs.size() - w.n;
     PlanarPoseParams<Scalar> pp = params_.planar;
-    pp.refine = refine;
+    pp.refine = mode == PlanarMode::Refined;
     for (std::size_t i = 0; i < w.n; ++i) {
       const Observation& o = obs[i];
       TagReport<Scalar> rep;
@@ -296,7 +352,16 @@ class PoseFusion {
           if (c.allFinite() && !camera_.contains(c, params_.image_margin_px)) rep.status = Status::OutOfRange;
         }
       }
-      if (rep.status == Status::Ok) {
+      if (rep.status == Status::Ok && mode == PlanarMode::None) {
+        rep.status = check_corners<Scalar>(o.corners_px, pp);
+        if (rep.status == Status::Ok) {
+          rep.area_px2 = signed_area_px<Scalar>(o.corners_px);
+          tw.valid = true;
+          tw.inlier = true;
+          tw.weight = rep.area_px2;
+          ++w.n_valid;
+        }
+      } else if (rep.status == Status::Ok) {
         const auto& spec = layout_[static_cast<std::size_t>(tw.layout_index)];
         tw.planar = solve_planar_pose<Scalar>(o.corners_px, spec.size_m, camera_, pp);
         rep.status = tw.planar.status;
@@ -322,7 +387,7 @@ class PoseFusion {
   [[nodiscard]] bool agree(const Quat<Scalar>& qa, const Vec3<Scalar>& ta, const Quat<Scalar>& qb,
                            const Vec3<Scalar>& tb) const noexcept {
     // |angle| < a  <=>  |<qa, qb>| > cos(a / 2)
-    if (std::abs(qa.dot(qb)) < std::cos(params_.consensus_angle_rad / Scalar(2))) return false;
+    if (std::abs(qa.dot(qb)) < cos_half_consensus_) return false;
     const Scalar range = Scalar(0.5) * (ta.norm() + tb.norm());
     const Scalar d = params_.consensus_distance_m + params_.consensus_distance_per_m * range;
     return (ta - tb).squaredNorm() < d * d;
@@ -471,7 +536,7 @@ class PoseFusion {
       const TagWork& tw = w.tag[i];
       if (!tw.valid) continue;
       res.tags[i].status = tw.inlier ? Status::Ok : Status::InconsistentPose;
-      res.tags[i].solution = tw.inlier ? tw.chosen : -1;
+      res.tags[i].solution = tw.inlier && w.planar ? tw.chosen : -1;
       if (tw.inlier) ++res.n_used;
     }
   }
@@ -577,6 +642,7 @@ class PoseFusion {
     RefineParams<Scalar> rp;
     rp.max_iterations = params_.joint_max_iterations;
     rp.huber_px = params_.joint_huber_px;
+    rp.cost_tolerance = params_.joint_cost_tolerance;
     Transform3<Scalar> T = res.camera_T_platform;
     int iterations = 0;
     bool refined = false;
@@ -615,12 +681,85 @@ class PoseFusion {
     if (!refined) res.method = FusionMethod::Robust;  // the joint solve failed: say what was delivered
     res.camera_T_platform = T;
     res.iterations = iterations;
+    res.seed = refined ? JointSeed::Consensus : JointSeed::None;
+    finish_joint(res, w);
+  }
+
+  // The direct path: the LM over every valid tag's corners from the prior, or without one (and
+  // with two or more tags) from the largest tag's planar poses, best first. True (and res filled)
+  // when a seed's LM ends at a pose every valid tag fits.
+  bool fuse_joint_direct(Result& res, Work& w, const Transform3<Scalar>* prior) const noexcept {
+    std::array<Vec3<Scalar>, 4 * MaxTags> X;
+    std::array<Vec2<Scalar>, 4 * MaxTags> u;
+    const std::size_t n = gather_corners(w, X, u);
+    if (prior != nullptr) return joint_from_seed(res, w, X, u, n, *prior, JointSeed::Prior);
+    if (w.n_valid < 2) return false;  // a lone tag: the consensus path decides its ambiguity
+    std::size_t big = w.n;
+    for (std::size_t i = 0; i < w.n; ++i) {
+      if (w.tag[i].valid && (big == w.n || w.tag[i].weight > w.tag[big].weight)) big = i;
+    }
+    const TagWork& tb = w.tag[big];
+    const auto& spec = layout_[static_cast<std::size_t>(tb.layout_index)];
+    PlanarPoseParams<Scalar> pp = params_.planar;
+    pp.refine = false;
+    const PlanarPoseResult<Scalar> planar = solve_planar_pose<Scalar>(w.obs[big].corners_px, spec.size_m, camera_, pp);
+    if (planar.status != Status::Ok) return false;
+    const Transform3<Scalar> tag_T_platform = inverse<Scalar>(spec.platform_T_tag);
+    for (const auto& sol : planar.solutions) {
+      if (joint_from_seed(res, w, X, u, n, sol.camera_T_tag * tag_T_platform, JointSeed::LargestTag)) return true;
+    }
+    return false;
+  }
+
+  bool joint_from_seed(Result& res, const Work& w, const std::array<Vec3<Scalar>, 4 * MaxTags>& X,
+                       const std::array<Vec2<Scalar>, 4 * MaxTags>& u, std::size_t n, const Transform3<Scalar>& seed,
+                       JointSeed kind) const noexcept {
+    RefineParams<Scalar> rp;
+    rp.max_iterations = params_.joint_max_iterations;
+    rp.huber_px = params_.joint_huber_px;
+    rp.cost_tolerance = params_.joint_cost_tolerance;
+    Transform3<Scalar> T = seed;
+    const RefineResult<Scalar> rr = refine_pose<Scalar>(camera_, X.data(), u.data(), static_cast<int>(n), T, rp);
+    res.iterations += rr.iterations;
+    if (rr.status != Status::Ok && rr.status != Status::NotConverged) return false;  // as the consensus path
+    std::array<Scalar, MaxTags> rms{};
+    Scalar sum_sq = Scalar(0);
+    for (std::size_t i = 0; i < w.n; ++i) {
+      if (!w.tag[i].valid) continue;
+      rms[i] = tag_rms(w.tag[i], w.obs[i], T);
+      if (!(rms[i] < params_.joint_reject_rms_px)) return false;
+      sum_sq += Scalar(8) * rms[i] * rms[i];
+    }
+    res.camera_T_platform = T;
+    res.seed = kind;
+    if (rr.n_downweighted > 0) {  // the LM's normal matrix is Huber-weighted: evaluate afresh
+      finish_joint(res, w);
+      return true;
+    }
+    // every tag is used and no corner was down-weighted: the LM's normal matrix is J^T J over the
+    // used corners at the solution, and the fit check has the reprojection errors
+    mark_reports(res, w);
+    for (std::size_t i = 0; i < w.n; ++i) {
+      if (w.tag[i].valid) res.tags[i].rms_px = rms[i];
+    }
+    res.reproj_rms_px = std::sqrt(sum_sq / Scalar(2 * n));
+    joint_covariance(res, rr.normal_matrix, sum_sq, static_cast<int>(n));
+    return true;
+  }
+
+  // Reports and covariance at the joint pose.
+  void finish_joint(Result& res, const Work& w) const noexcept {
     mark_reports(res, w);
     Mat6<Scalar> H;
     Scalar sum_sq;
     int n_corners;
     evaluate(res, w, H, sum_sq, n_corners);
-    // sigma^2: the prior corner noise blended with the residual estimate (8 pseudo-observations of prior)
+    joint_covariance(res, H, sum_sq, n_corners);
+  }
+
+  // sigma^2 (J^T J)^-1, sigma^2 the prior corner noise blended with the residual estimate (8
+  // pseudo-observations of prior).
+  void joint_covariance(Result& res, const Mat6<Scalar>& H, Scalar sum_sq, int n_corners) const noexcept {
     const int dof = 2 * n_corners - 6;
     const Scalar s0 = params_.corner_sigma_px * params_.corner_sigma_px;
     const Scalar sigma2 = dof > 0 ? (sum_sq + Scalar(8) * s0) / Scalar(dof + 8) : s0;
@@ -659,6 +798,7 @@ class PoseFusion {
   Layout layout_;
   PinholeCamera<Scalar> camera_;
   Params params_;
+  Scalar cos_half_consensus_;  // cos(consensus_angle_rad / 2), for agree()
   Status config_status_ = Status::Ok;
 };
 
