@@ -85,10 +85,11 @@ struct LandingParams {
 
   // ---------------------------------------------------------------- components
   /// The fusion's defaults but for Joint's direct path (joint_direct_seed), which the controller
-  /// keeps off: with every fault of `deckland-campaign --faults all` on (sea state 3, 1,000
-  /// landings over two seed sets) it landed 84.2 % against 86.5 % and hit the roll-bar twice
-  /// (never without it), while without faults it was even. Not understood yet; until it is,
-  /// every frame goes through the consensus of the planar poses.
+  /// keeps off: with every fault of `deckland-campaign --faults all` on (sea state 3, 2,500
+  /// landings, --seed-base 1, 1001, 2001, 3001, 4001) it landed 86.6 % against 87.8 % and
+  /// ended 165 landings unsafely (hard, off the pad, roll-bar) against 137, while without
+  /// faults it was even. Not understood yet; until it is, every frame goes through the
+  /// consensus of the planar poses.
   FusionParams<Scalar> fusion = default_fusion();
   PadTrackerParams<Scalar> pad_tracker = default_pad_tracker();
   HeaveFilterParams<Scalar> heave = default_heave();

@@ -173,6 +173,10 @@ TEST(PoseFusion, ALoneTagIsFlaggedAmbiguousUnlessAPriorDecides) {
     const auto r = fusion.fuse(obs, m, &truth);
     ASSERT_EQ(r.status, Status::Ok);
     EXPECT_FALSE(r.ambiguous);
+    // (a lone tag never takes Joint's direct path: the consensus chooses between its poses)
+    if (m == FusionMethod::Joint) {
+      EXPECT_EQ(r.seed, JointSeed::Consensus);
+    }
     EXPECT_LT(rotation_distance<double>(r.camera_T_platform.linear(), truth.linear()), 1e-3);
   }
 }

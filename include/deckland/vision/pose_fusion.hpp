@@ -27,8 +27,8 @@
 //                 sigma^2 (J^T J)^-1 from the normal matrix.
 //                 The direct path (joint_direct_seed, on by default) first
 //                 runs the LM over every tag that passes the corner checks
-//                 from one seed: the prior (e.g. the previous frame's pose),
-//                 or without one, with two or more tags, the best planar
+//                 from one seed, when two or more tags pass: the prior (e.g.
+//                 the previous frame's pose), or without one the best planar
 //                 pose of the largest tag (then its second). Its result is
 //                 kept only when the LM ends at a pose (as the consensus
 //                 path's, possibly after joint_max_iterations) that every
@@ -691,9 +691,11 @@ class PoseFusion {
   bool fuse_joint_direct(Result& res, Work& w, const Transform3<Scalar>* prior) const noexcept {
     std::array<Vec3<Scalar>, 4 * MaxTags> X;
     std::array<Vec2<Scalar>, 4 * MaxTags> u;
+    // A lone tag: the consensus path decides between its two planar poses (by the prior's
+    // rotation, or flags it ambiguous); an LM from the prior would take the nearer minimum.
+    if (w.n_valid < 2) return false;
     const std::size_t n = gather_corners(w, X, u);
     if (prior != nullptr) return joint_from_seed(res, w, X, u, n, *prior, JointSeed::Prior);
-    if (w.n_valid < 2) return false;  // a lone tag: the consensus path decides its ambiguity
     std::size_t big = w.n;
     for (std::size_t i = 0; i < w.n; ++i) {
       if (w.tag[i].valid && (big == w.n || w.tag[i].weight > w.tag[big].weight)) big = i;
