@@ -154,7 +154,7 @@ void BM_Controller_PushTags13Joint(benchmark::State& state) {
   rig.reset_counts();
   double flops_fusion = 0.0;
   {
-    // with the prior the controller passes: the previous frame's pose (Joint's warm start)
+    // with the prior the controller passes: the previous frame's pose (Joint's direct path)
     const deckland::PoseFusion<double> fusion(bench::pad(), bench::camera());
     const deckland::Transform3<double> prior = rig.controller().last_fusion().camera_T_platform;
     for (const auto& f : bench::scene(13).frames) {

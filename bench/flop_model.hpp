@@ -11,10 +11,10 @@
 // constants (cos of a fixed threshold) hoisted. So flops / peak is a lower
 // bound on the time of any implementation of these algorithms on this
 // machine, not just of this one. Counts that depend on data (LM iterations,
-// rejected LM steps) are taken from the run: the planar LM is replayed with
-// refine_pose's exact control flow (count_refine below); for Joint the
-// iterations reported by FusionResult are used with one step attempt each
-// (rejected attempts would only add: a lower bound).
+// rejected LM steps) are taken from the run: for the planar LM the counts
+// refine_pose reports (count_refine below); for Joint the iterations reported
+// by FusionResult, with one step attempt each (rejected attempts would only
+// add: a lower bound).
 #pragma once
 
 #include <algorithm>
@@ -89,6 +89,13 @@ inline RefineCount count_refine(const PinholeCamera<double>& cam, const Vec3<dou
   c.attempts = rr.attempts;
   c.decrements = rr.decrements;
   return c;
+}
+
+/// Joint's LM from its reported iterations over n_pts corners: (1 + iterations) passes, one
+/// attempt and (but for the last) one Newton decrement per iteration, the end.
+[[nodiscard]] inline double joint_lm_flops(int iterations, int n_pts) {
+  return (1 + iterations) * n_pts * kFlopsLmCorner + iterations * kFlopsLmAttempt +
+         std::max(iterations - 1, 0) * kFlopsLmDecrement + kFlopsLmFinish;
 }
 
 [[nodiscard]] inline double refine_flops(const RefineCount& c, int n_points) {
@@ -175,15 +182,14 @@ inline constexpr double kFlopsRegularisedInverse = 8 + kFlopsLdlt6 + 6 * kFlopsL
   const auto res = fusion.fuse(Span<TagObservation<double>>(obs.data(), obs.size()), method, prior);
   if (res.seed == JointSeed::Prior || res.seed == JointSeed::LargestTag) {
     // Joint's direct path: per valid tag the image bounds (16) and check_corners; gather (21 per
-    // corner); [the largest tag's unrefined planar pose and its candidates (2 x 63)]; LM: (1 +
-    // iterations) passes, one attempt and (but for the last) one Newton decrement per iteration (the iterations of a failed first seed
-    // included, its fit check not); the fit check of every tag (4 x (21 + 18 + 6 + 6) + 2);
-    // evaluate; covariance.
+    // corner); [the largest tag's unrefined planar pose and its candidates (2 x 63)]; the LM
+    // (joint_lm_flops; the iterations of a failed first seed included, its fit check not); the
+    // fit check of every tag (4 x (21 + 18 + 6 + 6) + 2); evaluate; covariance.
     const int n_valid = res.n_used;
     const int n_pts = 4 * n_valid;
-    double f = n_valid * (16 + kFlopsCheckCorners) + 21.0 * n_pts + (1 + res.iterations) * n_pts * kFlopsLmCorner +
-               res.iterations * kFlopsLmAttempt + std::max(res.iterations - 1, 0) * kFlopsLmDecrement + kFlopsLmFinish + n_valid * (4 * (21 + 18 + 6 + 6) + 2) +
-               evaluate_flops(n_valid, n_valid) + 5 + kFlopsRegularisedInverse + 36;
+    double f = n_valid * (16 + kFlopsCheckCorners) + 21.0 * n_pts + joint_lm_flops(res.iterations, n_pts) +
+               n_valid * (4 * (21 + 18 + 6 + 6) + 2) + evaluate_flops(n_valid, n_valid) + 5 +
+               kFlopsRegularisedInverse + 36;
     if (res.seed == JointSeed::LargestTag) {
       std::size_t big = 0;
       for (std::size_t i = 1; i < obs.size(); ++i) {
@@ -216,10 +222,9 @@ inline constexpr double kFlopsRegularisedInverse = 8 + kFlopsLdlt6 + 6 * kFlopsL
     case FusionMethod::Joint: {
       f += robust_core_flops(n_valid, n_used);
       const int n_pts = 4 * n_used;
-      // gather (21 per corner); LM: (1 + iterations) passes, one attempt and (but for the last) one decrement per iteration; one
-      // re-selection (per tag 4 x (21 + 18 + 6 + 6) + 2, quaternion, 14); evaluate; covariance.
-      f += 21.0 * n_pts + (1 + res.iterations) * n_pts * kFlopsLmCorner + res.iterations * kFlopsLmAttempt + std::max(res.iterations - 1, 0) * kFlopsLmDecrement +
-           kFlopsLmFinish;
+      // gather (21 per corner); the LM (joint_lm_flops); one re-selection (per tag
+      // 4 x (21 + 18 + 6 + 6) + 2, quaternion, 14); evaluate; covariance.
+      f += 21.0 * n_pts + joint_lm_flops(res.iterations, n_pts);
       f += n_valid * (4 * (21 + 18 + 6 + 6) + 2 + 14) + kFlopsQuatFromMat;
       f += evaluate_flops(n_valid, n_used) + 5 + kFlopsRegularisedInverse + 36;
       break;

@@ -23,66 +23,44 @@ namespace {
 using deckland::FusionMethod;
 namespace bench = deckland::bench;
 
-void fusion_bench(benchmark::State& state, FusionMethod method) {
+// `with_prior`: Joint given a frame-old prior (the controller passes the previous frame's pose):
+// the true pose moved by 3 cm and 0.02 rad, as in DetectJoint_Adaptive. Joint's counters:
+// seed_largest_tag / seed_prior, the fraction of frames its LM ran on the direct path.
+void fusion_bench(benchmark::State& state, FusionMethod method, bool with_prior = false) {
   const int n = static_cast<int>(state.range(0));
   const bench::Scene& sc = bench::scene(n);
   const deckland::PoseFusion<double> fusion(bench::pad(), bench::camera());
+  const deckland::Transform3<double> prior_pose = bench::frame_old_prior(sc);
+  const deckland::Transform3<double>* prior = with_prior ? &prior_pose : nullptr;
+  const deckland::JointSeed direct_seed = with_prior ? deckland::JointSeed::Prior : deckland::JointSeed::LargestTag;
   std::size_t k = 0;
   double used = 0.0, iterations = 0.0, calls = 0.0, direct = 0.0;
   for (auto _ : state) {
     const auto& f = sc.frames[k];
-    auto r = fusion.fuse(deckland::Span<deckland::TagObservation<double>>(f.data(), f.size()), method);
+    auto r = fusion.fuse(deckland::Span<deckland::TagObservation<double>>(f.data(), f.size()), method, prior);
     benchmark::DoNotOptimize(r);
     used += r.n_used;
     iterations += r.iterations;
-    direct += r.seed == deckland::JointSeed::LargestTag ? 1.0 : 0.0;
+    direct += r.seed == direct_seed ? 1.0 : 0.0;
     calls += 1.0;
     k = (k + 1) % bench::kFrames;
   }
-  // The flop model over the scene's frames (LM evaluations counted by replaying the solver's control flow).
+  // The flop model over the scene's frames (LM counts: FusionResult::iterations).
   double flops = 0.0;
-  for (const auto& f : sc.frames) flops += bench::fusion_flops(fusion, f, method);
+  for (const auto& f : sc.frames) flops += bench::fusion_flops(fusion, f, method, prior);
   state.counters["tags_used"] = used / calls;
   state.counters["lm_iterations"] = iterations / calls;
-  if (method == FusionMethod::Joint) state.counters["seed_largest_tag"] = direct / calls;
+  if (method == FusionMethod::Joint) state.counters[with_prior ? "seed_prior" : "seed_largest_tag"] = direct / calls;
   state.counters["flops"] = flops / static_cast<double>(bench::kFrames);
 }
 
 void BM_Fusion_PaperLinear(benchmark::State& state) { fusion_bench(state, FusionMethod::PaperLinear); }
 void BM_Fusion_Robust(benchmark::State& state) { fusion_bench(state, FusionMethod::Robust); }
 void BM_Fusion_Joint(benchmark::State& state) { fusion_bench(state, FusionMethod::Joint); }
+void BM_Fusion_JointPrior(benchmark::State& state) { fusion_bench(state, FusionMethod::Joint, true); }
 BENCHMARK(BM_Fusion_PaperLinear)->Arg(1)->Arg(4)->Arg(8)->Arg(13);
 BENCHMARK(BM_Fusion_Robust)->Arg(1)->Arg(4)->Arg(8)->Arg(13);
 BENCHMARK(BM_Fusion_Joint)->Arg(1)->Arg(4)->Arg(8)->Arg(13);
-
-// Joint given a frame-old prior (the controller passes the previous frame's
-// pose): the true pose moved by 3 cm and 0.02 rad, as in DetectJoint_Adaptive.
-// seed_prior: the fraction of frames Joint's LM ran from the prior (the direct path).
-void BM_Fusion_JointPrior(benchmark::State& state) {
-  const int n = static_cast<int>(state.range(0));
-  const bench::Scene& sc = bench::scene(n);
-  const deckland::PoseFusion<double> fusion(bench::pad(), bench::camera());
-  const deckland::Transform3<double> prior = bench::frame_old_prior(sc);
-  std::size_t k = 0;
-  double used = 0.0, iterations = 0.0, warm = 0.0, calls = 0.0;
-  for (auto _ : state) {
-    const auto& f = sc.frames[k];
-    auto r = fusion.fuse(deckland::Span<deckland::TagObservation<double>>(f.data(), f.size()), FusionMethod::Joint,
-                         &prior);
-    benchmark::DoNotOptimize(r);
-    used += r.n_used;
-    iterations += r.iterations;
-    warm += r.seed == deckland::JointSeed::Prior ? 1.0 : 0.0;
-    calls += 1.0;
-    k = (k + 1) % bench::kFrames;
-  }
-  double flops = 0.0;
-  for (const auto& f : sc.frames) flops += bench::fusion_flops(fusion, f, FusionMethod::Joint, &prior);
-  state.counters["tags_used"] = used / calls;
-  state.counters["lm_iterations"] = iterations / calls;
-  state.counters["seed_prior"] = warm / calls;
-  state.counters["flops"] = flops / static_cast<double>(bench::kFrames);
-}
 BENCHMARK(BM_Fusion_JointPrior)->Arg(1)->Arg(4)->Arg(8)->Arg(13);
 
 // One 0.30 m tag (id 10) seen from 3 m (about 53 px): both IPPE poses, with and

@@ -166,7 +166,7 @@ struct TagReport {
   int id = -1;
   Status status = Status::NotInitialized;  ///< Ok = used; otherwise why it was not
   Scalar area_px2 = Scalar(0);             ///< image area (the paper's a_i)
-  int solution = -1;  ///< planar solution used (0 = best reprojection), -1 = none (also: a warm-started Joint)
+  int solution = -1;  ///< planar solution used (0 = best reprojection), -1 = none (also: Joint's direct path)
   Scalar rms_px = Scalar(0);               ///< corner reprojection RMS at the fused pose, px
 };
 
@@ -263,10 +263,7 @@ class PoseFusion {
     }
     Work w;
     examine(obs, method == FusionMethod::Joint ? PlanarMode::Unrefined : PlanarMode::Refined, res, w);
-    if (w.n_valid == 0) {
-      res.status = first_failure(res);
-      return res;
-    }
+    if (w.n_valid == 0) return finish(res, first_failure(res));
     res.status = Status::Ok;
     switch (method) {
       case FusionMethod::PaperLinear: fuse_paper_linear(res, w); break;
@@ -352,36 +349,33 @@ class PoseFusion {
           if (c.allFinite() && !camera_.contains(c, params_.image_margin_px)) rep.status = Status::OutOfRange;
         }
       }
-      if (rep.status == Status::Ok && mode == PlanarMode::None) {
-        rep.status = check_corners<Scalar>(o.corners_px, pp);
-        if (rep.status == Status::Ok) {
-          rep.area_px2 = signed_area_px<Scalar>(o.corners_px);
-          tw.valid = true;
-          tw.inlier = true;
-          tw.weight = rep.area_px2;
-          ++w.n_valid;
-        }
-      } else if (rep.status == Status::Ok) {
-        const auto& spec = layout_[static_cast<std::size_t>(tw.layout_index)];
-        tw.planar = solve_planar_pose<Scalar>(o.corners_px, spec.size_m, camera_, pp);
-        rep.status = tw.planar.status;
-        if (rep.status == Status::Ok && !(tw.planar.solutions[0].rms_px <= params_.max_tag_rms_px)) {
-          rep.status = Status::DegenerateGeometry;
-        }
-        if (rep.status == Status::Ok) {
-          rep.area_px2 = signed_area_px<Scalar>(o.corners_px);
-          const Transform3<Scalar> tag_T_platform = inverse<Scalar>(spec.platform_T_tag);
-          for (std::size_t s = 0; s < 2; ++s) {
-            tw.cand[s].camera_T_platform = tw.planar.solutions[s].camera_T_tag * tag_T_platform;
-            tw.cand[s].q = Quat<Scalar>(tw.cand[s].camera_T_platform.linear());
-          }
-          tw.valid = true;
-          tw.weight = rep.area_px2;
-          ++w.n_valid;
-        }
+      if (rep.status == Status::Ok) {
+        rep.status = mode == PlanarMode::None ? check_corners<Scalar>(o.corners_px, pp) : solve_candidates(tw, o, pp);
+      }
+      if (rep.status == Status::Ok) {
+        rep.area_px2 = signed_area_px<Scalar>(o.corners_px);
+        tw.valid = true;
+        tw.inlier = mode == PlanarMode::None;
+        tw.weight = rep.area_px2;
+        ++w.n_valid;
       }
       static_cast<void>(res.tags.push_back(rep));
     }
+  }
+
+  // A tag's planar poses and its two pad-pose candidates; DegenerateGeometry when even the best
+  // one reprojects worse than max_tag_rms_px.
+  Status solve_candidates(TagWork& tw, const Observation& o, const PlanarPoseParams<Scalar>& pp) const noexcept {
+    const auto& spec = layout_[static_cast<std::size_t>(tw.layout_index)];
+    tw.planar = solve_planar_pose<Scalar>(o.corners_px, spec.size_m, camera_, pp);
+    if (tw.planar.status != Status::Ok) return tw.planar.status;
+    if (!(tw.planar.solutions[0].rms_px <= params_.max_tag_rms_px)) return Status::DegenerateGeometry;
+    const Transform3<Scalar> tag_T_platform = inverse<Scalar>(spec.platform_T_tag);
+    for (std::size_t s = 0; s < 2; ++s) {
+      tw.cand[s].camera_T_platform = tw.planar.solutions[s].camera_T_tag * tag_T_platform;
+      tw.cand[s].q = Quat<Scalar>(tw.cand[s].camera_T_platform.linear());
+    }
+    return Status::Ok;
   }
 
   [[nodiscard]] bool agree(const Quat<Scalar>& qa, const Vec3<Scalar>& ta, const Quat<Scalar>& qb,
@@ -634,15 +628,21 @@ class PoseFusion {
     return inv.allFinite() ? inv : Mat6<Scalar>(Mat6<Scalar>::Identity() * Scalar(1e6));
   }
 
+  // Joint's LM settings (both paths).
+  RefineParams<Scalar> joint_refine_params() const noexcept {
+    RefineParams<Scalar> rp;
+    rp.max_iterations = params_.joint_max_iterations;
+    rp.huber_px = params_.joint_huber_px;
+    rp.cost_tolerance = params_.joint_cost_tolerance;
+    return rp;
+  }
+
   // Levenberg–Marquardt over every corner of every used tag, seeded by Robust;
   // tags are re-selected by their reprojection at the joint pose.
   void fuse_joint(Result& res, Work& w) const noexcept {
     std::array<Vec3<Scalar>, 4 * MaxTags> X;
     std::array<Vec2<Scalar>, 4 * MaxTags> u;
-    RefineParams<Scalar> rp;
-    rp.max_iterations = params_.joint_max_iterations;
-    rp.huber_px = params_.joint_huber_px;
-    rp.cost_tolerance = params_.joint_cost_tolerance;
+    const RefineParams<Scalar> rp = joint_refine_params();
     Transform3<Scalar> T = res.camera_T_platform;
     int iterations = 0;
     bool refined = false;
@@ -689,11 +689,11 @@ class PoseFusion {
   // with two or more tags) from the largest tag's planar poses, best first. True (and res filled)
   // when a seed's LM ends at a pose every valid tag fits.
   bool fuse_joint_direct(Result& res, Work& w, const Transform3<Scalar>* prior) const noexcept {
-    std::array<Vec3<Scalar>, 4 * MaxTags> X;
-    std::array<Vec2<Scalar>, 4 * MaxTags> u;
     // A lone tag: the consensus path decides between its two planar poses (by the prior's
     // rotation, or flags it ambiguous); an LM from the prior would take the nearer minimum.
     if (w.n_valid < 2) return false;
+    std::array<Vec3<Scalar>, 4 * MaxTags> X;
+    std::array<Vec2<Scalar>, 4 * MaxTags> u;
     const std::size_t n = gather_corners(w, X, u);
     if (prior != nullptr) return joint_from_seed(res, w, X, u, n, *prior, JointSeed::Prior);
     std::size_t big = w.n;
@@ -716,12 +716,9 @@ class PoseFusion {
   bool joint_from_seed(Result& res, const Work& w, const std::array<Vec3<Scalar>, 4 * MaxTags>& X,
                        const std::array<Vec2<Scalar>, 4 * MaxTags>& u, std::size_t n, const Transform3<Scalar>& seed,
                        JointSeed kind) const noexcept {
-    RefineParams<Scalar> rp;
-    rp.max_iterations = params_.joint_max_iterations;
-    rp.huber_px = params_.joint_huber_px;
-    rp.cost_tolerance = params_.joint_cost_tolerance;
     Transform3<Scalar> T = seed;
-    const RefineResult<Scalar> rr = refine_pose<Scalar>(camera_, X.data(), u.data(), static_cast<int>(n), T, rp);
+    const RefineResult<Scalar> rr =
+        refine_pose<Scalar>(camera_, X.data(), u.data(), static_cast<int>(n), T, joint_refine_params());
     res.iterations += rr.iterations;
     if (rr.status != Status::Ok && rr.status != Status::NotConverged) return false;  // as the consensus path
     std::array<Scalar, MaxTags> rms{};
