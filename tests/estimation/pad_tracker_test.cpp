@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -98,6 +99,37 @@ TEST(PadTracker, GatesAFalseDetectionAndReinitialisesIfThePadReallyMoved) {
   for (int i = 1; i <= 4; ++i) s = tr.update(measurement(2.0 + 0.05 * i, Vec2<double>(3, 1), 0, 0.02));
   EXPECT_EQ(s, Status::Reinitialized);
   EXPECT_NEAR(tr.position_at(2.2).x(), 3.0, 1e-9);
+}
+
+TEST(PadTracker, AYawRateFromOneWrongHeadingIsUndoneByTheHeadingsThatFollow) {
+  // GIVEN a track whose last heading (0.45 rad off) came 1.45 s after the one before: its yaw sd
+  // has grown enough for the gate to take it, and the kick leaves a yaw rate of ~0.3 rad/s
+  // (deckland-sim --seed 102 --sea-state 0 --drift 0 --wind 0.59 --wind-dir -84.2: the pad track
+  // yawed around for 290 s while every true heading was gated out, and the placement never held)
+  PadTracker<double> tr;
+  const Vec2<double> p(1, 1);
+  for (int i = 0; i < 3; ++i) ASSERT_TRUE(accepted(tr.update(measurement(0.05 * i, p, -0.45, 0.02))));
+  ASSERT_TRUE(accepted(tr.update(measurement(1.55, p, 0.0, 0.02))));
+  ASSERT_GT(std::abs(tr.yaw_rate()), 0.1);
+  // AND the next half second of headings (taken in a hard manoeuvre) happens to follow that rate
+  double t = 1.55;
+  for (int i = 0; i < 10; ++i) {
+    t += 0.05;
+    ASSERT_TRUE(accepted(tr.update(measurement(t, p, 0.3 * (t - 1.55), 0.02))));
+  }
+  ASSERT_GT(tr.yaw_rate(), 0.2);
+  // WHEN the true heading, 0, then keeps arriving at 20 Hz for 3 s
+  int worst_run = 0;
+  for (int i = 0; i < 60; ++i) {
+    t += 0.05;
+    ASSERT_TRUE(accepted(tr.update(measurement(t, p, 0.0, 0.02))));
+    worst_run = std::max(worst_run, tr.consecutive_yaw_rejections());
+  }
+  // THEN the gate refused at most reinit_after - 1 in a row, and the track holds the heading, not turning
+  EXPECT_LT(worst_run, tr.params().reinit_after);
+  EXPECT_NEAR(tr.yaw_at(t), 0.0, 0.02);
+  EXPECT_NEAR(tr.yaw_at(t + 1.0), 0.0, 0.05);
+  EXPECT_LT(std::abs(tr.yaw_rate()), 0.05);
 }
 
 TEST(PadTracker, BadInputChangesNothing) {

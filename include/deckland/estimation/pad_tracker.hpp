@@ -41,7 +41,7 @@ struct PadTrackerParams {
   Scalar yaw_sd_rad = Scalar(0.03);         ///< sd of a measured pad yaw, rad
   Scalar initial_velocity_sd_mps = Scalar(1.0);  ///< sd of the velocity at initialisation
   Scalar gate_nis = Scalar(13.8);           ///< chi-square gate, 2 dof (99.9 %)
-  int reinit_after = 5;                     ///< consecutive gate rejections that re-initialise
+  int reinit_after = 5;                     ///< consecutive gate rejections that re-initialise (position; yaw alike)
   double max_gap_s = 3.0;                   ///< longer without a measurement: re-initialise, s
 
   [[nodiscard]] const char* validate() const noexcept {
@@ -78,7 +78,7 @@ class PadTracker {
 
   void reset() noexcept {
     initialised_ = false;
-    rejections_ = 0;
+    rejections_ = yaw_rejections_ = 0;
   }
 
   /// Fuses one vision measurement. Returns Ok, Reinitialized (first one,
@@ -88,7 +88,10 @@ class PadTracker {
   /// the position, the covariance or the yaw), InvalidArgument (cov_e_world
   /// not a covariance: not symmetric, or not positive semi-definite — a
   /// negative variance would turn the gate's NIS negative and pass anything),
-  /// TimeOutOfOrder or TimeRepeated.
+  /// TimeOutOfOrder or TimeRepeated. The heading has its own gate (1 dof,
+  /// 99.9 %) inside an accepted position update: a refused heading leaves the
+  /// yaw predicted, and the reinit_after-th refusal in a row restarts the yaw
+  /// on the measured heading (consecutive_yaw_rejections()).
   [[nodiscard]] Status update(const PadInWorld<Scalar>& m) noexcept {
     if (!params_ok_) return Status::InvalidParams;
     if (!std::isfinite(m.t_exposure)) return Status::TimeNonFinite;
@@ -140,12 +143,18 @@ class PadTracker {
     const Scalar y_innov = wrap_angle<Scalar>(m.pad_yaw_rad - yaw_);
     const Scalar s_yaw = Py_(0, 0) + p_.yaw_sd_rad * p_.yaw_sd_rad;
     if (y_innov * y_innov / s_yaw <= Scalar(10.8)) {  // 1 dof, 99.9 %
+      yaw_rejections_ = 0;
       const Vec2<Scalar> Ky = Py_.col(0) / s_yaw;
       yaw_ = wrap_angle<Scalar>(yaw_ + Ky(0) * y_innov);
       yaw_rate_ += Ky(1) * y_innov;
       const Mat2<Scalar> IKH = Mat2<Scalar>::Identity() - Ky * Vec2<Scalar>(1, 0).transpose();
       Py_ = IKH * Py_ * IKH.transpose() + Ky * Ky.transpose() * (p_.yaw_sd_rad * p_.yaw_sd_rad);
       symmetrize(Py_);
+    } else if (++yaw_rejections_ >= p_.reinit_after) {
+      // As the position: a yaw the gate keeps refusing is the track's error, not the
+      // measurements' (one wrong heading accepted after a gap can leave a yaw rate that
+      // carries the track away, and a gate alone would then refuse every true heading).
+      initialise_yaw(m.pad_yaw_rad);
     }
     return Status::Ok;
   }
@@ -164,6 +173,8 @@ class PadTracker {
   /// Covariance of [north, east, v_north, v_east, a_north, a_east].
   [[nodiscard]] const Mat6s& covariance() const noexcept { return P_; }
   [[nodiscard]] int consecutive_rejections() const noexcept { return rejections_; }
+  /// Consecutive headings the yaw gate refused; the reinit_after-th re-initialises the yaw on it.
+  [[nodiscard]] int consecutive_yaw_rejections() const noexcept { return yaw_rejections_; }
 
  private:
   // Extrapolation is bounded to max_gap_s: beyond it nothing is known anyway.
@@ -194,12 +205,16 @@ class PadTracker {
     P_.template topLeftCorner<2, 2>() = R;
     P_(2, 2) = P_(3, 3) = p_.initial_velocity_sd_mps * p_.initial_velocity_sd_mps;
     P_(4, 4) = P_(5, 5) = p_.accel_sd_mps2 * p_.accel_sd_mps2;
-    yaw_ = m.pad_yaw_rad;
-    yaw_rate_ = Scalar(0);
-    Py_ << p_.yaw_sd_rad * p_.yaw_sd_rad, Scalar(0), Scalar(0), Scalar(0.01);
+    initialise_yaw(m.pad_yaw_rad);
     t_ = m.t_exposure;
     initialised_ = true;
     rejections_ = 0;
+  }
+  void initialise_yaw(Scalar yaw) noexcept {
+    yaw_ = yaw;
+    yaw_rate_ = Scalar(0);
+    Py_ << p_.yaw_sd_rad * p_.yaw_sd_rad, Scalar(0), Scalar(0), Scalar(0.01);
+    yaw_rejections_ = 0;
   }
   void predict(Scalar dt) noexcept {
     Mat3<Scalar> F3, Q3;
@@ -235,6 +250,7 @@ class PadTracker {
   TimeS t_ = 0.0;
   bool initialised_ = false;
   int rejections_ = 0;
+  int yaw_rejections_ = 0;
 };
 
 }  // namespace deckland
