@@ -854,6 +854,8 @@ class LandingController {
         const Scalar ceiling = z_for_height(Scalar(p_.fsm.search_height_m));
         const auto out = stepper_.step(t, StepDirection::Ascend, z_ref_, deck - p_.gear_bottom_z_body_m);
         z_ref_ = std::max(out.z_ref_m, ceiling);
+        // the climb-out: at once clear of the deck (below); the steps go on from there, never sinking
+        if (deck_clearance_active()) z_ref_ = std::max(std::min(z_ref_, z_for_height(p_.min_deck_clearance_m)), ceiling);
         at_search_height_ = z_ref_ <= ceiling + Scalar(1e-6) || out.at_limit;
         z = z_ref_;
         break;
@@ -877,6 +879,16 @@ class LandingController {
         xy = hold_xy_;
         z = z_for_height(p_.abort_height_m);
         break;
+    }
+    // Outside the touchdown states the gear stays min_deck_clearance_m above the deck as it is now,
+    // rising with it: a retry starts low over a deck that can rise faster than the steps climb.
+    if (deck_clearance_active() && machine_.state() != LandingState::Compensation &&
+        machine_.state() != LandingState::Landing && machine_.state() != LandingState::Landed) {
+      const Scalar floor = z_for_height(p_.min_deck_clearance_m);
+      if (!(z <= floor)) {
+        z = floor;
+        if (std::isfinite(deck_vz_) && deck_vz_ < Scalar(0)) vff(2) = deck_vz_;
+      }
     }
     // yaw: constant (the paper) or toward the vessel heading, rate-limited
     Scalar yaw_target = yaw_hold_;
@@ -909,6 +921,10 @@ class LandingController {
   }
 
   // Horizontal tracking, Eq. 4 (PI), with the pad's velocity and acceleration fed forward.
+  [[nodiscard]] bool deck_clearance_active() const noexcept {
+    return p_.min_deck_clearance_m > Scalar(0) && std::isfinite(deck_z_);
+  }
+
   Vec2<Scalar> track_xy(const Vec2<Scalar>& p_xy, Scalar dt, Vec3<Scalar>& vff, Vec3<Scalar>& aff) noexcept {
     if (!have_meas_) return p_xy;
     const auto out = pi_.step(p_xy, e_xy_, dt);

@@ -144,6 +144,16 @@ struct LandingParams {
   Scalar quiet_deck_speed_mps = Scalar(0.25);
   /// Longest wait for a quiet moment before descending anyway, s.
   Scalar max_touchdown_wait_s = Scalar(8);
+  /// m: outside Compensation and Landing the setpoint never puts the gear
+  /// lower than this above the deck as it is now (heave filter), and follows
+  /// a rising deck with its velocity fed forward; Ascending (a retry) thus
+  /// climbs to it at once before the paper's 0.1 m steps. Retries start low
+  /// (0.3-1.4 m) over a deck that rises at up to ~1 m/s in sea state 3,
+  /// faster than the steps climb (0.5 m/s), and Tracking after a retry held a
+  /// world height: in the all-faults campaign 24 of 32 hard or off-pad
+  /// contacts were the deck catching a vehicle in Ascending. Below
+  /// fsm.compensation_height_m, so that Compensation can start. 0: off (the paper).
+  Scalar min_deck_clearance_m = Scalar(1.0);
   /// Vertical position gain the host's autopilot applies to the setpoint
   /// (PX4 MPC_Z_P), 1/s; used to encode a velocity as a position offset.
   Scalar autopilot_z_p = Scalar(1.0);
@@ -257,6 +267,7 @@ struct LandingParams {
     p.search_follows_vessel = false;
     p.search.radius_step_m = Scalar(0.5);  // the paper's 0.5 m between circles
     p.controlled_touchdown = false;
+    p.min_deck_clearance_m = Scalar(0);
     // The basic Kalman filter: constant velocity (white deck acceleration), ultrasonic only.
     p.heave.deck_accel_tau_s = Scalar(0.05);
     p.heave.deck_accel_sd_mps2 = Scalar(2.0);   // PSD 2 sd^2 tau = 0.4 m^2/s^3
@@ -298,6 +309,9 @@ struct LandingParams {
     if (!pos(hold_height_m) || hold_height_m >= Scalar(fsm.compensation_height_m)) return {"", "hold_height_m"};
     if (!pos(touchdown_speed_mps) || touchdown_speed_mps > Scalar(1)) return {"", "touchdown_speed_mps"};
     if (!pos(quiet_deck_speed_mps)) return {"", "quiet_deck_speed_mps"};
+    if (!(std::isfinite(min_deck_clearance_m) && min_deck_clearance_m >= Scalar(0) &&
+          min_deck_clearance_m < Scalar(fsm.compensation_height_m)))
+      return {"", "min_deck_clearance_m"};
     if (!(std::isfinite(max_touchdown_wait_s) && max_touchdown_wait_s >= Scalar(0))) return {"", "max_touchdown_wait_s"};
     if (!pos(autopilot_z_p)) return {"", "autopilot_z_p"};
     if (yaw_mode != YawMode::Constant && yaw_mode != YawMode::AlignWithVessel) return {"", "yaw_mode"};

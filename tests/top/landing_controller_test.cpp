@@ -1681,23 +1681,37 @@ TEST(LandingControllerProperty, HundredThousandRandomSequences) {
 }
 
 
-TEST(LandingControllerScenario, Trace) {
-  Params params;
-  params.fsm.max_retries = 1;
-  Host h = host_in_tracking(16, params);
-  reach_compensation(h);
-  h.camera_on = false;
-  ASSERT_TRUE(h.run_until_state(LandingState::Ascending, 3.0)) << events_string(h.c);
-  h.camera_on = true;
-  for (int i = 0; i < 150; ++i) {
-    h.tick();
-    if (i % 2 == 0) {
+TEST(LandingControllerScenario, ARetryClimbsClearOfAHeavingDeckAtOnce) {
+  for (const double clearance : {1.0, 0.0}) {
+    // GIVEN a vehicle in Compensation over a deck heaving +-0.25 m (6 s period: up to 0.26 m/s)
+    Params params;
+    params.min_deck_clearance_m = clearance;
+    Host h = host_in_tracking(16, params);
+    h.deck.heave_amp_m = 0.25;
+    reach_compensation(h);
+    ASSERT_TRUE(h.run_until([&] { return h.c.telemetry().compensation_phase == 1; }, 10.0)) << events_string(h.c);
+    // WHEN, holding 0.3 m over the deck to time the touchdown, the camera stops: the pad is lost, a retry starts
+    h.camera_on = false;
+    ASSERT_TRUE(h.run_until_state(LandingState::Ascending, 3.0)) << events_string(h.c);
+    const double t0 = h.t();
+    double min_sp_clearance = kInf, min_gear = kInf;
+    while (h.t() < t0 + 1.5 && h.c.state() == LandingState::Ascending) {
+      h.tick();
       const auto& tel = h.c.telemetry();
-      std::printf("t=%.2f %s p=(%.2f %.2f %.2f) sp=(%.2f %.2f %.2f) h=%.3f est=%.3f deck=%.3f e=%.2f heave=%d ph=%d tv=%.2f touch=%d relv=%.2f\n", h.t(),
-                  to_string(h.c.state()), h.p.x(), h.p.y(), h.p.z(), h.sp.position_ned.x(), h.sp.position_ned.y(),
-                  h.sp.position_ned.z(), h.gear_height_m(), tel.height_m, tel.deck_z_m, tel.horizontal_error_m, tel.heave_healthy,
-                  tel.compensation_phase, h.t_vision, h.touching, tel.rel_vz_mps);
+      min_sp_clearance = std::min(min_sp_clearance, tel.deck_z_m - (h.sp.position_ned.z() + Host::kGear));
+      if (h.t() > t0 + 1.0) min_gear = std::min(min_gear, h.gear_height_m());
+      EXPECT_FALSE(h.touching);
     }
+    if (clearance > 0.0) {
+      // THEN every setpoint of Ascending keeps the gear min_deck_clearance_m over the deck as estimated,
+      // and a second later the vehicle is there
+      EXPECT_GE(min_sp_clearance, clearance - 1e-9);
+      EXPECT_GT(min_gear, 0.8 * clearance);
+    } else {
+      // (the paper's 0.1 m steps alone, 0.5 m/s: the first setpoints are still low)
+      EXPECT_LT(min_sp_clearance, 0.9);
+    }
+    EXPECT_EQ(h.bad_setpoints, 0);
   }
 }
 
