@@ -87,7 +87,7 @@ struct LandingTelemetry {
   TimeS last_pad_measurement_t = std::numeric_limits<double>::quiet_NaN();  ///< its exposure time
   bool heave_healthy = false;
   bool predictor_healthy = false;
-  int compensation_phase = 0;  ///< 0 approach, 1 hold (timing the touchdown), 2 final descent
+  int compensation_phase = 0;  ///< 0 approach, 1 hold (timing the touchdown), 2 final descent, 3 back off (off-centre)
   bool contact_reported = false;  ///< the land detector's (fresh) contact flag, as reported
   bool contact_counted = false;   ///< ... and consistent with the height estimates: what the state machine sees
 };
@@ -946,6 +946,9 @@ class LandingController {
     }
     // deckland: a height reference over the deck, tracked with the deck's velocity fed forward
     Scalar h_rate = Scalar(0);
+    const Scalar backoff_height = std::max(p_.min_deck_clearance_m, p_.hold_height_m);
+    Scalar h_ceiling = std::numeric_limits<Scalar>::infinity();
+    if (comp_phase_ != 3 && have_meas_ && e_xy_.norm() > p_.fsm.compensation_lost_radius_m) comp_phase_ = 3;
     switch (comp_phase_) {
       case 0:  // approach at the compensation descent speed down to the hold height
         h_rate = -p_.compensation_descent_mps;
@@ -959,6 +962,11 @@ class LandingController {
       case 1:  // hold: wait for a quiet moment of the predicted heave, centred
         if (have_meas_ && e_xy_.norm() <= p_.fsm.compensation_radius_m && touchdown_window_open(t)) comp_phase_ = 2;
         break;
+      case 3:  // back off: climb while re-centring, then approach again
+        h_rate = h_ref_ < backoff_height ? p_.backoff_climb_mps : Scalar(0);
+        h_ceiling = std::max(h_ref_, backoff_height);
+        if (have_meas_ && e_xy_.norm() <= p_.fsm.compensation_radius_m) comp_phase_ = 0;
+        break;
       default:  // final descent through the blind zone, until contact
         h_rate = -p_.touchdown_speed_mps;
         // drifting off the pad before the gear is down: back to the hold height and wait again
@@ -968,7 +976,7 @@ class LandingController {
         }
         break;
     }
-    h_ref_ = std::max(h_ref_ + h_rate * dt, Scalar(-0.2));
+    h_ref_ = std::clamp(h_ref_ + h_rate * dt, Scalar(-0.2), h_ceiling);
     vff.z() = deck_vz_ - h_rate;  // NED: a falling height reference is a downward velocity
     aff.z() = heave_now_.a_deck_z_mps2();
     return deck_z_ - h_ref_ - p_.gear_bottom_z_body_m;

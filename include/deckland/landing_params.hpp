@@ -154,6 +154,12 @@ struct LandingParams {
   /// contacts were the deck catching a vehicle in Ascending. Below
   /// fsm.compensation_height_m, so that Compensation can start. 0: off (the paper).
   Scalar min_deck_clearance_m = Scalar(1.0);
+  /// m/s: drifting off-centre in Compensation (beyond fsm.compensation_lost_radius_m), at any
+  /// phase, the height reference climbs at this rate to min_deck_clearance_m (no higher than it
+  /// was, if it was higher) while the vehicle re-centres, then the approach starts again. Until
+  /// fsm.off_centre_timeout_s it is not a retry: the pad is in view. A retry for every such
+  /// excursion (the paper-like 0.5 s) left 5.4 % of the all-faults landings without retries.
+  Scalar backoff_climb_mps = Scalar(1.0);
   /// Vertical position gain the host's autopilot applies to the setpoint
   /// (PX4 MPC_Z_P), 1/s; used to encode a velocity as a position offset.
   Scalar autopilot_z_p = Scalar(1.0);
@@ -268,6 +274,7 @@ struct LandingParams {
     p.search.radius_step_m = Scalar(0.5);  // the paper's 0.5 m between circles
     p.controlled_touchdown = false;
     p.min_deck_clearance_m = Scalar(0);
+    p.fsm.off_centre_timeout_s = p.fsm.lost_debounce_s;  // no back-off: off-centre is pad lost
     // The basic Kalman filter: constant velocity (white deck acceleration), ultrasonic only.
     p.heave.deck_accel_tau_s = Scalar(0.05);
     p.heave.deck_accel_sd_mps2 = Scalar(2.0);   // PSD 2 sd^2 tau = 0.4 m^2/s^3
@@ -312,6 +319,7 @@ struct LandingParams {
     if (!(std::isfinite(min_deck_clearance_m) && min_deck_clearance_m >= Scalar(0) &&
           min_deck_clearance_m < Scalar(fsm.compensation_height_m)))
       return {"", "min_deck_clearance_m"};
+    if (!pos(backoff_climb_mps) || backoff_climb_mps > Scalar(3)) return {"", "backoff_climb_mps"};
     if (!(std::isfinite(max_touchdown_wait_s) && max_touchdown_wait_s >= Scalar(0))) return {"", "max_touchdown_wait_s"};
     if (!pos(autopilot_z_p)) return {"", "autopilot_z_p"};
     if (yaw_mode != YawMode::Constant && yaw_mode != YawMode::AlignWithVessel) return {"", "yaw_mode"};

@@ -132,7 +132,7 @@ TEST(LandingTable, RandomSnapshotsTakeTheFirstRowWhoseGuardHolds) {
     s.heave_healthy = rng.bernoulli(0.5);
     s.height_measured = s.heave_healthy && rng.bernoulli(0.5);
     s.heave_unhealthy_s = rng.bernoulli(0.5) ? 0.0 : rng.uniform(0, 2);
-    s.off_centre_s = rng.bernoulli(0.5) ? 0.0 : rng.uniform(0, 2);
+    s.off_centre_s = rng.bernoulli(0.5) ? 0.0 : rng.uniform(0, 4);
     s.rel_vz_mps = rng.uniform(-2, 2);
     s.contact = rng.bernoulli(0.2);
     s.contact_s = rng.uniform(0, 1);

@@ -2098,6 +2098,7 @@ TEST(Contract, ParamsFsmValidate) {
       {[](P& p) { p.compensation_radius_m = 0.0; }, "compensation_radius_m"},
       {[](P& p) { p.compensation_lost_radius_m = 0.1; }, "compensation_lost_radius_m"},
       {[](P& p) { p.lost_debounce_s = kNaN; }, "lost_debounce_s"},
+      {[](P& p) { p.off_centre_timeout_s = -1.0; }, "off_centre_timeout_s"},
       {[](P& p) { p.touchdown_height_m = -0.01; }, "touchdown_height_m"},
       {[](P& p) { p.landing_rel_speed_mps = 0.0; }, "landing_rel_speed_mps"},
       {[](P& p) { p.landed_confirm_s = 0.0; }, "landed_confirm_s"},
@@ -2166,6 +2167,10 @@ TEST(Contract, ParamsLandingValidateNamesGroupField) {
       {[](P& p) { p.hold_height_m = 1.4; }, "hold_height_m"},
       {[](P& p) { p.touchdown_speed_mps = 1.5; }, "touchdown_speed_mps"},
       {[](P& p) { p.quiet_deck_speed_mps = 0.0; }, "quiet_deck_speed_mps"},
+      {[](P& p) { p.min_deck_clearance_m = -0.1; }, "min_deck_clearance_m"},
+      {[](P& p) { p.min_deck_clearance_m = 1.4; }, "min_deck_clearance_m"},  // Compensation could not start
+      {[](P& p) { p.backoff_climb_mps = 0.0; }, "backoff_climb_mps"},
+      {[](P& p) { p.backoff_climb_mps = kNaN; }, "backoff_climb_mps"},
       {[](P& p) { p.max_touchdown_wait_s = -1.0; }, "max_touchdown_wait_s"},
       {[](P& p) { p.autopilot_z_p = kNaN; }, "autopilot_z_p"},
       {[](P& p) { p.yaw_mode = static_cast<YawMode>(5); }, "yaw_mode"},

@@ -974,7 +974,7 @@ TEST(LandingControllerScenario, PadLostInCompensationRetriesThenAborts) {
   EXPECT_LE(e.t - h.t_vision, params.fsm.vision_stale_s + 0.021);
   EXPECT_GE(h.t_vision, t_vision);
   EXPECT_TRUE(snap.vision_age_s > params.fsm.vision_stale_s || snap.heave_unhealthy_s > params.fsm.lost_debounce_s ||
-              snap.off_centre_s > params.fsm.lost_debounce_s)
+              snap.off_centre_s > params.fsm.off_centre_timeout_s)
       << "vision age " << snap.vision_age_s << ", heave unhealthy " << snap.heave_unhealthy_s;
   EXPECT_TRUE(guard_holds(LandingGuard::PadLost, snap, params.fsm));
   EXPECT_EQ(h.c.retries(), 1);
@@ -1680,6 +1680,34 @@ TEST(LandingControllerProperty, HundredThousandRandomSequences) {
   }
 }
 
+
+TEST(LandingControllerScenario, OffCentreInCompensationBacksOffWithoutARetry) {
+  // GIVEN a vehicle holding 0.3 m over the deck in Compensation
+  Host h = host_in_tracking(17);
+  reach_compensation(h);
+  ASSERT_TRUE(h.run_until([&] { return h.c.telemetry().compensation_phase == 1; }, 10.0)) << events_string(h.c);
+  const double hold = h.c.params().hold_height_m;
+  // WHEN a gust throws the vehicle 0.5 m aside (off-centre, the pad still in view)
+  h.p.x() += 0.5;
+  bool backed_off = false;
+  double max_sp_height = 0.0;
+  ASSERT_TRUE(h.run_until([&] {
+    const auto& tel = h.c.telemetry();
+    if (tel.compensation_phase == 3) backed_off = true;
+    if (backed_off) max_sp_height = std::max(max_sp_height, tel.deck_z_m - (h.sp.position_ned.z() + Host::kGear));
+    return backed_off && tel.compensation_phase == 0;
+  }, 5.0)) << events_string(h.c);
+  // THEN it climbed while re-centring, in Compensation, no retry used, and approached again
+  EXPECT_EQ(h.c.state(), LandingState::Compensation);
+  EXPECT_EQ(h.c.retries(), 0);
+  EXPECT_GT(max_sp_height, hold + 0.1);
+  EXPECT_LE(max_sp_height, h.c.params().min_deck_clearance_m + 1e-9);
+  EXPECT_LE(h.c.telemetry().horizontal_error_m, h.c.params().fsm.compensation_radius_m);
+  // AND it lands from there
+  ASSERT_TRUE(h.run_until_state(LandingState::Landed, 20.0)) << events_string(h.c);
+  EXPECT_EQ(h.c.retries(), 0);
+  EXPECT_EQ(h.bad_setpoints, 0);
+}
 
 TEST(LandingControllerScenario, ARetryClimbsClearOfAHeavingDeckAtOnce) {
   for (const double clearance : {1.0, 0.0}) {

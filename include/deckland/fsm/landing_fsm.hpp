@@ -55,7 +55,7 @@ enum class LandingGuard : std::uint8_t {
   NotCentred,            ///< Descending: the horizontal error grew past descend_abort_radius_m
   TouchdownReady,        ///< contact, or a (measured) height under touchdown_height_m with |v_rel| under landing_rel_speed_mps
   TouchdownConfirmed,    ///< contact held for landed_confirm_s
-  PadLost,               ///< Compensation: vision stale; heave filter unhealthy or off-centre for lost_debounce_s
+  PadLost,               ///< Compensation: vision stale; heave filter unhealthy for lost_debounce_s; off-centre for off_centre_timeout_s
   PadLostNoRetriesLeft,  ///< PadLost with every retry used (listed before PadLost)
   ReachedSearchHeight,   ///< Ascending: back at search height without the pad
   SearchExhausted,       ///< Searching: the spiral reached its maximum radius
@@ -125,8 +125,12 @@ struct FsmParams {
   double search_height_m = 6.0;           ///< m, height of the search circles
   double compensation_height_m = 1.4;     ///< m, under this (and centred, heave healthy) compensation starts
   double compensation_radius_m = 0.12;    ///< m, horizontal error that counts as centred for compensation
-  double compensation_lost_radius_m = 0.35;  ///< m, off-centre beyond this in Compensation = pad lost ...
-  double lost_debounce_s = 0.5;           ///< s ... when it lasts this long (also an unhealthy heave filter)
+  double compensation_lost_radius_m = 0.35;  ///< m, off-centre beyond this in Compensation (see off_centre_timeout_s)
+  double lost_debounce_s = 0.5;           ///< s, an unhealthy heave filter this long in Compensation = pad lost
+  /// s, off-centre (beyond compensation_lost_radius_m) this long in Compensation = pad lost. deckland
+  /// backs off meanwhile (climbs while it re-centres, then approaches again: not a retry, the pad is
+  /// still in view); the paper's laws do not, and paper() sets lost_debounce_s.
+  double off_centre_timeout_s = 3.0;
   double touchdown_height_m = 0.03;       ///< m, gear height under which (with slow v_rel) Landing starts
   bool touchdown_height_measured = true;  ///< ... only a height measured by the range sensor (height_measured):
                                           ///< never one dead-reckoned through its dead zone, where the motors cut
@@ -167,6 +171,7 @@ struct FsmParams {
     if (!(pos(compensation_lost_radius_m) && compensation_lost_radius_m > compensation_radius_m))
       return "compensation_lost_radius_m";
     if (!(std::isfinite(lost_debounce_s) && lost_debounce_s >= 0.0)) return "lost_debounce_s";
+    if (!(std::isfinite(off_centre_timeout_s) && off_centre_timeout_s >= 0.0)) return "off_centre_timeout_s";
     if (!(std::isfinite(touchdown_height_m) && touchdown_height_m >= 0.0)) return "touchdown_height_m";
     if (!pos(landing_rel_speed_mps)) return "landing_rel_speed_mps";
     if (!pos(landed_confirm_s)) return "landed_confirm_s";
@@ -243,7 +248,7 @@ struct LandingSnapshot {
   const bool seen = s.frames_seen >= p.frames_to_see && vision_fresh;
   const bool retries_left = s.retries < p.max_retries;
   const bool timed_out = s.time_in_state_s > p.timeout_s(s.state);
-  const bool pad_lost = !vision_fresh || s.heave_unhealthy_s > p.lost_debounce_s || s.off_centre_s > p.lost_debounce_s;
+  const bool pad_lost = !vision_fresh || s.heave_unhealthy_s > p.lost_debounce_s || s.off_centre_s > p.off_centre_timeout_s;
   switch (g) {
     case LandingGuard::NearVessel: return s.vessel_distance_m <= p.rendezvous_radius_m;
     case LandingGuard::PadSeen: return seen;
