@@ -718,7 +718,9 @@ class LandingController {
 
   void enter(LandingState s, TimeS t) noexcept {
     t_state_entry_ = t;
-    seen_in_state_ = t - t_last_vision_ <= p_.fsm.vision_stale_s;
+    // Ascending starts from a lost pad: only a frame taken after the climb began counts as seeing it
+    // again (the frames of the last second before it would send it straight back to Tracking)
+    seen_in_state_ = s != LandingState::Ascending && t - t_last_vision_ <= p_.fsm.vision_stale_s;
     const Vec2<Scalar> p_xy = now_.p_world_m.template head<2>();
     switch (s) {
       case LandingState::Rendezvous: break;
@@ -858,6 +860,11 @@ class LandingController {
         if (deck_clearance_active()) z_ref_ = std::max(std::min(z_ref_, z_for_height(p_.min_deck_clearance_m)), ceiling);
         at_search_height_ = z_ref_ <= ceiling + Scalar(1e-6) || out.at_limit;
         z = z_ref_;
+        // the steps' mean climb rate fed forward: without it the autopilot's position loop trails a
+        // reference rising 0.5 m/s by ~0.5 m (MPC_Z_P = 1/s), over a deck that may be rising too
+        if (p_.velocity_feedforward && !at_search_height_ && p_.steps.min_step_interval_s > 0.0) {
+          vff(2) = -p_.steps.step_m / Scalar(p_.steps.min_step_interval_s);
+        }
         break;
       }
       case LandingState::Compensation:
@@ -887,7 +894,7 @@ class LandingController {
       const Scalar floor = z_for_height(p_.min_deck_clearance_m);
       if (!(z <= floor)) {
         z = floor;
-        if (std::isfinite(deck_vz_) && deck_vz_ < Scalar(0)) vff(2) = deck_vz_;
+        if (std::isfinite(deck_vz_) && deck_vz_ < Scalar(0)) vff(2) = std::isfinite(vff(2)) ? std::min(vff(2), deck_vz_) : deck_vz_;
       }
     }
     // yaw: constant (the paper) or toward the vessel heading, rate-limited

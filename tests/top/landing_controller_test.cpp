@@ -1723,15 +1723,22 @@ TEST(LandingControllerScenario, ARetryClimbsClearOfAHeavingDeckAtOnce) {
     ASSERT_TRUE(h.run_until_state(LandingState::Ascending, 3.0)) << events_string(h.c);
     const double t0 = h.t();
     double min_sp_clearance = kInf, min_gear = kInf;
+    int not_climbing_ff = 0, ascending_steps = 0;
+    const double step_rate = h.c.params().steps.step_m / h.c.params().steps.min_step_interval_s;
     while (h.t() < t0 + 1.5 && h.c.state() == LandingState::Ascending) {
       h.tick();
       const auto& tel = h.c.telemetry();
+      ++ascending_steps;
+      if (!(h.sp.velocity_ff_ned.z() <= -step_rate + 1e-9)) ++not_climbing_ff;  // NaN (none) counts
       min_sp_clearance = std::min(min_sp_clearance, tel.deck_z_m - (h.sp.position_ned.z() + Host::kGear));
       if (h.t() > t0 + 1.0) min_gear = std::min(min_gear, h.gear_height_m());
       EXPECT_FALSE(h.touching);
     }
+    // THEN the steps' climb rate (at least) is fed forward: the autopilot does not trail the reference
+    EXPECT_GT(ascending_steps, 100) << events_string(h.c);
+    EXPECT_EQ(not_climbing_ff, 0);
     if (clearance > 0.0) {
-      // THEN every setpoint of Ascending keeps the gear min_deck_clearance_m over the deck as estimated,
+      // AND every setpoint of Ascending keeps the gear min_deck_clearance_m over the deck as estimated,
       // and a second later the vehicle is there
       EXPECT_GE(min_sp_clearance, clearance - 1e-9);
       EXPECT_GT(min_gear, 0.8 * clearance);

@@ -42,7 +42,7 @@ inline constexpr std::size_t kLandingStateCount = 11;
 
 enum class LandingGuard : std::uint8_t {
   NearVessel,            ///< within rendezvous_radius_m of the vessel's GNSS position
-  PadSeen,               ///< the pad in frames_to_see consecutive frames
+  PadSeen,               ///< the pad in frames_to_see consecutive frames, fresh, one of them since entering the state
   PadNotFound,           ///< Initialization: no pad within init_wait_s
   VisionStale,           ///< the pad was seen, but not for vision_stale_s (paper: 1 s)
   VisionBackPlaced,      ///< Hovering: vision fresh again, placement done
@@ -217,7 +217,7 @@ struct LandingSnapshot {
   double vessel_distance_m = std::numeric_limits<double>::quiet_NaN();  ///< horizontal, to the vessel fix
   // vision
   double vision_age_s = std::numeric_limits<double>::infinity();  ///< since the last good fused pose
-  bool pad_seen_since_entry = false;     ///< a good pose since entering this state
+  bool pad_seen_since_entry = false;     ///< a good pose since entering this state (entering with fresh vision counts, but for Ascending)
   int frames_seen = 0;                   ///< consecutive camera frames with a good pose
   int frames_missed = 0;                 ///< consecutive camera frames without one
   int tags_seen = 0;                     ///< tags used in the last good pose
@@ -245,7 +245,7 @@ struct LandingSnapshot {
 /// Does guard `g` hold for this snapshot? A pure function.
 [[nodiscard]] inline bool guard_holds(LandingGuard g, const LandingSnapshot& s, const FsmParams& p) noexcept {
   const bool vision_fresh = s.vision_age_s <= p.vision_stale_s;
-  const bool seen = s.frames_seen >= p.frames_to_see && vision_fresh;
+  const bool seen = s.frames_seen >= p.frames_to_see && vision_fresh && s.pad_seen_since_entry;
   const bool retries_left = s.retries < p.max_retries;
   const bool timed_out = s.time_in_state_s > p.timeout_s(s.state);
   const bool pad_lost = !vision_fresh || s.heave_unhealthy_s > p.lost_debounce_s || s.off_centre_s > p.off_centre_timeout_s;
