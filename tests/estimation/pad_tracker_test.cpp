@@ -139,6 +139,9 @@ TEST(PadTracker, BadInputChangesNothing) {
   EXPECT_EQ(tr.update(measurement(nan, Vec2<double>(1, 1), 0, 0.02)), Status::TimeNonFinite);
   EXPECT_EQ(tr.update(measurement(1.1, Vec2<double>(nan, 1), 0, 0.02)), Status::NonFinite);
   EXPECT_EQ(tr.update(measurement(1.1, Vec2<double>(1, 1), nan, 0.02)), Status::NonFinite);
+  // absurd magnitudes (the fuzzer's 3e267 m, a 1e227 m^2 variance) overflowed the filter: refused
+  EXPECT_EQ(tr.update(measurement(1.1, Vec2<double>(3e267, 1), 0, 0.02)), Status::InvalidArgument);
+  EXPECT_EQ(tr.update(measurement(1.1, Vec2<double>(1, 1), 0, 1e5)), Status::InvalidArgument);
   EXPECT_EQ(tr.update(measurement(0.9, Vec2<double>(1, 1), 0, 0.02)), Status::TimeOutOfOrder);
   EXPECT_EQ(tr.update(measurement(1.0, Vec2<double>(1, 1), 0, 0.02)), Status::TimeRepeated);
   EXPECT_TRUE(tr.position_at(1.0).allFinite());

@@ -1097,6 +1097,20 @@ TEST(Contract, PadTrackerNonPsdCovariance) {
   EXPECT_TRUE(same_tracker(tr, before));
 }
 
+TEST(Contract, PadTrackerAbsurdMagnitude) {
+  // A pad 3e267 m away with a 1e227 m^2 variance (found by the fuzzer) overflowed the filter to
+  // inf: positions beyond kMaxPositionM and variances beyond kMaxVarianceM2 are InvalidArgument.
+  PadTracker<double> tr = settled_tracker();
+  const PadTracker<double> before = tr;
+  PadInWorld<double> m = pad_meas(2.05, 3e267, -9.0);
+  EXPECT_EQ(tr.update(m), Status::InvalidArgument);
+  m = pad_meas(2.05, 9.0, -9.0);
+  m.cov_e_world = 1e227 * Mat3<double>::Identity();
+  EXPECT_EQ(tr.update(m), Status::InvalidArgument);
+  EXPECT_TRUE(same_tracker(tr, before));
+  EXPECT_TRUE(tr.position_at(2.05).allFinite());
+}
+
 TEST(Contract, PadTrackerInvalidParams) {
   // Params that fail validate() (accel_tau_s = 0: a NaN Singer transition) are recorded by the
   // constructor: every update answers InvalidParams and the queries stay finite.

@@ -70,6 +70,9 @@ class PadTracker {
 
   /// Params that fail validate() are kept aside: every update() then answers
   /// InvalidParams and the queries return the (zero) initial state, finite.
+  static constexpr Scalar kMaxPositionM = Scalar(1e6);   ///< m, largest |north|, |east| accepted
+  static constexpr Scalar kMaxVarianceM2 = Scalar(1e6);  ///< m^2, largest position variance accepted
+
   explicit PadTracker(const Params& p = {}) noexcept : p_(p), params_ok_(p.validate() == nullptr) {}
 
   [[nodiscard]] const Params& params() const noexcept { return p_; }
@@ -88,7 +91,8 @@ class PadTracker {
   /// the position, the covariance or the yaw), InvalidArgument (cov_e_world
   /// not a covariance: not symmetric, or not positive semi-definite — a
   /// negative variance would turn the gate's NIS negative and pass anything),
-  /// TimeOutOfOrder or TimeRepeated. The heading has its own gate (1 dof,
+  /// TimeOutOfOrder or TimeRepeated; InvalidArgument also for a horizontal
+  /// position beyond kMaxPositionM or a variance beyond kMaxVarianceM2. The heading has its own gate (1 dof,
   /// 99.9 %) inside an accepted position update: a refused heading leaves the
   /// yaw predicted, and the reinit_after-th refusal in a row restarts the yaw
   /// on the measured heading (consecutive_yaw_rejections()).
@@ -99,6 +103,12 @@ class PadTracker {
       return Status::NonFinite;
     }
     if (!is_covariance(m.cov_e_world)) return Status::InvalidArgument;
+    // A pad 1,000 km away or known to worse than 1 km is no measurement, and its squares
+    // overflowed the filter (the fuzzer's 3e267 m with a 1e227 m^2 variance)
+    if (!(m.p_pad_world_m.template head<2>().cwiseAbs().maxCoeff() <= kMaxPositionM) ||
+        !(m.cov_e_world.diagonal().maxCoeff() <= kMaxVarianceM2)) {
+      return Status::InvalidArgument;
+    }
     if (initialised_) {
       const Status o = check_stamp_order(m.t_exposure, t_);
       if (o != Status::Ok) return o;
