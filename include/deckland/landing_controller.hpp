@@ -927,11 +927,12 @@ class LandingController {
     v.y() = xy.y();
   }
 
-  // Horizontal tracking, Eq. 4 (PI), with the pad's velocity and acceleration fed forward.
+  // min_deck_clearance_m is in force: switched on, and the deck's height is known.
   [[nodiscard]] bool deck_clearance_active() const noexcept {
     return p_.min_deck_clearance_m > Scalar(0) && std::isfinite(deck_z_);
   }
 
+  // Horizontal tracking, Eq. 4 (PI), with the pad's velocity and acceleration fed forward.
   Vec2<Scalar> track_xy(const Vec2<Scalar>& p_xy, Scalar dt, Vec3<Scalar>& vff, Vec3<Scalar>& aff) noexcept {
     if (!have_meas_) return p_xy;
     const auto out = pi_.step(p_xy, e_xy_, dt);

@@ -68,11 +68,11 @@ class PadTracker {
   using Mat6s = Mat6<Scalar>;
   // state order: north, east, v_north, v_east, a_north, a_east
 
-  /// Params that fail validate() are kept aside: every update() then answers
-  /// InvalidParams and the queries return the (zero) initial state, finite.
   static constexpr Scalar kMaxPositionM = Scalar(1e6);   ///< m, largest |north|, |east| accepted
   static constexpr Scalar kMaxVarianceM2 = Scalar(1e6);  ///< m^2, largest position variance accepted
 
+  /// Params that fail validate() are kept aside: every update() then answers
+  /// InvalidParams and the queries return the (zero) initial state, finite.
   explicit PadTracker(const Params& p = {}) noexcept : p_(p), params_ok_(p.validate() == nullptr) {}
 
   [[nodiscard]] const Params& params() const noexcept { return p_; }
