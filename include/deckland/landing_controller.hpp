@@ -757,6 +757,7 @@ class LandingController {
         break;
       case LandingState::Compensation:
         comp_phase_ = 0;
+        world_hold_ = false;
         h_ref_ = std::isfinite(height_) ? height_ : Scalar(1);
         t_hold_start_ = t;
         break;
@@ -956,7 +957,16 @@ class LandingController {
     Scalar h_rate = Scalar(0);
     const Scalar backoff_height = std::max(p_.min_deck_clearance_m, p_.hold_height_m);
     Scalar h_ceiling = std::numeric_limits<Scalar>::infinity();
+    // back off (phase 3): off-centre at any phase; before the final descent also on stale vision (the
+    // pad followed on its prediction) or on an unhealthy heave filter (the deck followed on its prediction)
+    const bool vision_fresh = t - t_last_vision_ <= p_.fsm.vision_stale_s;
+    const bool heave_measured = heave_.healthy(t);
     if (comp_phase_ != 3 && have_meas_ && e_xy_.norm() > p_.fsm.compensation_lost_radius_m) comp_phase_ = 3;
+    const bool heave_backoff = heave_unhealthy_s_ > p_.heave_backoff_after_s;
+    if ((comp_phase_ == 0 || comp_phase_ == 1) && (!vision_fresh || heave_backoff)) comp_phase_ = 3;
+    // in the final descent stale vision backs off too: a gear that has not met the deck by then is
+    // hovering over a height estimate dead-reckoned through the range sensor's blind zone
+    if (comp_phase_ == 2 && !vision_fresh) comp_phase_ = 3;
     switch (comp_phase_) {
       case 0:  // approach at the compensation descent speed down to the hold height
         h_rate = -p_.compensation_descent_mps;
@@ -968,12 +978,17 @@ class LandingController {
         }
         break;
       case 1:  // hold: wait for a quiet moment of the predicted heave, centred
-        if (have_meas_ && e_xy_.norm() <= p_.fsm.compensation_radius_m && touchdown_window_open(t)) comp_phase_ = 2;
+        // the final descent only on a recent frame: the pad's sway makes a coasting prediction wrong
+        // by decimetres within a second (sea state 3)
+        if (have_meas_ && e_xy_.norm() <= p_.fsm.compensation_radius_m &&
+            t - t_last_vision_ <= p_.final_descent_max_vision_age_s && touchdown_window_open(t))
+          comp_phase_ = 2;
         break;
       case 3:  // back off: climb while re-centring, then approach again
         h_rate = h_ref_ < backoff_height ? p_.backoff_climb_mps : Scalar(0);
         h_ceiling = std::max(h_ref_, backoff_height);
-        if (have_meas_ && e_xy_.norm() <= p_.fsm.compensation_radius_m) comp_phase_ = 0;
+        if (vision_fresh && heave_measured && have_meas_ && e_xy_.norm() <= p_.fsm.compensation_radius_m)
+          comp_phase_ = 0;
         break;
       default:  // final descent through the blind zone, until contact
         h_rate = -p_.touchdown_speed_mps;
@@ -987,7 +1002,27 @@ class LandingController {
     h_ref_ = std::clamp(h_ref_ + h_rate * dt, Scalar(-0.2), h_ceiling);
     vff.z() = deck_vz_ - h_rate;  // NED: a falling height reference is a downward velocity
     aff.z() = heave_now_.a_deck_z_mps2();
-    return deck_z_ - h_ref_ - p_.gear_bottom_z_body_m;
+    // Backing off, the setpoint climbs or holds its world height, never descends: it follows a
+    // rising deck up, but not a deck estimate falling away (the range sensor past the deck's edge),
+    // nor one dragged down by the vehicle's own descent (a filter that lost its range sensor
+    // explains the vehicle's motion as the deck's: a setpoint on it runs away into the deck).
+    const bool world_hold = comp_phase_ == 3;
+    if (world_hold && !world_hold_) {
+      world_hold_ = true;
+      z_hold_ = last_sp_.valid ? last_sp_.position_ned.z() : p.z();  // from where the vehicle was sent
+    } else if (!world_hold && world_hold_) {
+      world_hold_ = false;
+      h_ref_ = std::max(h_ref_, deck_z_ - z_hold_ - p_.gear_bottom_z_body_m);  // go on from where it is
+    }
+    const Scalar z = deck_z_ - h_ref_ - p_.gear_bottom_z_body_m;
+    if (!world_hold_) return z;
+    if (z < z_hold_ || !std::isfinite(z_hold_)) {
+      z_hold_ = z;
+    } else {
+      vff.z() = std::min(vff.z(), Scalar(0));
+      aff.z() = Scalar(0);
+    }
+    return z_hold_;
   }
 
   // Time the contact at a crest of the heave: the deck's highest point, where
@@ -1070,6 +1105,8 @@ class LandingController {
   TimeS t_centred_frame_ = std::numeric_limits<double>::quiet_NaN();
   TimeS t_dead_zone_ = std::numeric_limits<double>::quiet_NaN();  ///< newest range reading in the dead zone
   Scalar slant_distance_ = 0, heave_unhealthy_s_ = 0, off_centre_s_ = 0;
+  bool world_hold_ = false;  // Compensation climbs or holds its NED z setpoint z_hold_ (see compensation_z)
+  Scalar z_hold_ = 0;
   Scalar pad_yaw_ = 0, yaw_hold_ = 0, yaw_sp_ = 0, z_ref_ = 0, h_ref_ = 0, time_placed_ = 0;
   Scalar z_sensor_ = 0, deck_z_ = 0, rel_vz_ = 0, deck_vz_ = 0, height_ = 0, placement_error_ = 0;
   int dead_zone_run_ = 0;  ///< consecutive range readings in the dead zone

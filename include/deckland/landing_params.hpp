@@ -160,6 +160,13 @@ struct LandingParams {
   /// fsm.off_centre_timeout_s it is not a retry: the pad is in view. A retry for every such
   /// excursion (the paper-like 0.5 s) left 5.4 % of the all-faults landings without retries.
   Scalar backoff_climb_mps = Scalar(1.0);
+  /// s: the heave filter unhealthy this long in Compensation, before the final descent, backs off
+  /// too (on stale vision it backs off once vision is stale, fsm.vision_stale_s). Shorter gaps
+  /// between accepted range readings are common over a tilting deck and are ridden through.
+  Scalar heave_backoff_after_s = Scalar(0.5);
+  /// s: Compensation starts its final descent only on a pad frame at most this old (its exposure);
+  /// over a swaying deck a coasting pad prediction is decimetres off within a second.
+  Scalar final_descent_max_vision_age_s = Scalar(0.4);
   /// Vertical position gain the host's autopilot applies to the setpoint
   /// (PX4 MPC_Z_P), 1/s; used to encode a velocity as a position offset.
   Scalar autopilot_z_p = Scalar(1.0);
@@ -274,7 +281,10 @@ struct LandingParams {
     p.search.radius_step_m = Scalar(0.5);  // the paper's 0.5 m between circles
     p.controlled_touchdown = false;
     p.min_deck_clearance_m = Scalar(0);
-    p.fsm.off_centre_timeout_s = p.fsm.lost_debounce_s;  // no back-off: off-centre is pad lost
+    // no back-off: off-centre, stale vision or an unhealthy heave filter is pad lost
+    p.fsm.lost_debounce_s = 0.5;
+    p.fsm.off_centre_timeout_s = p.fsm.lost_debounce_s;
+    p.fsm.compensation_coast_s = p.fsm.vision_stale_s;
     // The basic Kalman filter: constant velocity (white deck acceleration), ultrasonic only.
     p.heave.deck_accel_tau_s = Scalar(0.05);
     p.heave.deck_accel_sd_mps2 = Scalar(2.0);   // PSD 2 sd^2 tau = 0.4 m^2/s^3
@@ -320,6 +330,8 @@ struct LandingParams {
           min_deck_clearance_m < Scalar(fsm.compensation_height_m)))
       return {"", "min_deck_clearance_m"};
     if (!pos(backoff_climb_mps) || backoff_climb_mps > Scalar(3)) return {"", "backoff_climb_mps"};
+    if (!(std::isfinite(heave_backoff_after_s) && heave_backoff_after_s >= Scalar(0))) return {"", "heave_backoff_after_s"};
+    if (!pos(final_descent_max_vision_age_s)) return {"", "final_descent_max_vision_age_s"};
     if (!(std::isfinite(max_touchdown_wait_s) && max_touchdown_wait_s >= Scalar(0))) return {"", "max_touchdown_wait_s"};
     if (!pos(autopilot_z_p)) return {"", "autopilot_z_p"};
     if (yaw_mode != YawMode::Constant && yaw_mode != YawMode::AlignWithVessel) return {"", "yaw_mode"};

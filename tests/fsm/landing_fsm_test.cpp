@@ -61,9 +61,9 @@ LandingSnapshot with_guard(LandingState s, LandingGuard g, const FsmParams& p) {
     case LandingGuard::NotCentred: n.horizontal_error_m = p.descend_abort_radius_m + 0.2; break;
     case LandingGuard::TouchdownReady: n.contact = true; break;
     case LandingGuard::TouchdownConfirmed: n.contact = true; n.contact_s = p.landed_confirm_s + 0.1; break;
-    case LandingGuard::PadLost: n.vision_age_s = p.vision_stale_s + 1.0; break;
+    case LandingGuard::PadLost: n.vision_age_s = p.compensation_coast_s + 1.0; break;
     case LandingGuard::PadLostNoRetriesLeft:
-      n.vision_age_s = p.vision_stale_s + 1.0;
+      n.vision_age_s = p.compensation_coast_s + 1.0;
       n.retries = p.max_retries;
       break;
     case LandingGuard::ReachedSearchHeight: n.at_search_height = true; break;
@@ -187,9 +187,16 @@ TEST(LandingTable, VisionOlderThanTheLimitAlwaysLeavesTrackingDescendingAndCompe
   const FsmParams p;
   for (const LandingState st : {LandingState::Tracking, LandingState::Descending, LandingState::Compensation}) {
     for (int retries = 0; retries <= p.max_retries; ++retries) {
+      // (the limit: vision_stale_s; in Compensation, where the vehicle backs off meanwhile, compensation_coast_s)
       LandingSnapshot s = neutral(st);
-      s.vision_age_s = p.vision_stale_s + 0.01;
+      const double limit = st == LandingState::Compensation ? p.compensation_coast_s : p.vision_stale_s;
+      s.vision_age_s = limit + 0.01;
       s.retries = retries;
+      if (st == LandingState::Compensation) {
+        LandingSnapshot under = s;
+        under.vision_age_s = limit - 0.01;
+        EXPECT_FALSE(guard_holds(LandingGuard::PadLost, under, p));
+      }
       const auto* row = fsm::first_match(kLandingTable, st, [&](LandingGuard g) { return guard_holds(g, s, p); });
       ASSERT_NE(row, nullptr) << to_string(st);
       EXPECT_NE(row->to, st);

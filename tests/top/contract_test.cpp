@@ -2113,6 +2113,8 @@ TEST(Contract, ParamsFsmValidate) {
       {[](P& p) { p.compensation_lost_radius_m = 0.1; }, "compensation_lost_radius_m"},
       {[](P& p) { p.lost_debounce_s = kNaN; }, "lost_debounce_s"},
       {[](P& p) { p.off_centre_timeout_s = -1.0; }, "off_centre_timeout_s"},
+      {[](P& p) { p.compensation_coast_s = 0.5; }, "compensation_coast_s"},  // shorter than vision_stale_s
+      {[](P& p) { p.compensation_coast_s = kInf; }, "compensation_coast_s"},
       {[](P& p) { p.touchdown_height_m = -0.01; }, "touchdown_height_m"},
       {[](P& p) { p.landing_rel_speed_mps = 0.0; }, "landing_rel_speed_mps"},
       {[](P& p) { p.landed_confirm_s = 0.0; }, "landed_confirm_s"},
@@ -2185,6 +2187,10 @@ TEST(Contract, ParamsLandingValidateNamesGroupField) {
       {[](P& p) { p.min_deck_clearance_m = 1.4; }, "min_deck_clearance_m"},  // Compensation could not start
       {[](P& p) { p.backoff_climb_mps = 0.0; }, "backoff_climb_mps"},
       {[](P& p) { p.backoff_climb_mps = kNaN; }, "backoff_climb_mps"},
+      {[](P& p) { p.heave_backoff_after_s = -0.1; }, "heave_backoff_after_s"},
+      {[](P& p) { p.heave_backoff_after_s = kNaN; }, "heave_backoff_after_s"},
+      {[](P& p) { p.final_descent_max_vision_age_s = 0.0; }, "final_descent_max_vision_age_s"},
+      {[](P& p) { p.final_descent_max_vision_age_s = kInf; }, "final_descent_max_vision_age_s"},
       {[](P& p) { p.max_touchdown_wait_s = -1.0; }, "max_touchdown_wait_s"},
       {[](P& p) { p.autopilot_z_p = kNaN; }, "autopilot_z_p"},
       {[](P& p) { p.yaw_mode = static_cast<YawMode>(5); }, "yaw_mode"},

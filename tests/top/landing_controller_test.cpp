@@ -957,23 +957,23 @@ TEST(LandingControllerScenario, PadLostInCompensationRetriesThenAborts) {
   EXPECT_EQ(waiting(h.c),
             "touchdown ready -> Landing; pad lost, no retries left -> Aborted; pad lost -> Ascending; "
             "time-out, no retries left -> Aborted; time-out -> Ascending");
-  // WHEN the vision is lost for longer than vision_stale_s
+  // WHEN the vision is lost for longer than compensation_coast_s
   h.camera_on = false;
   const double t_vision = h.t_vision;
-  ASSERT_TRUE(h.run_until_state(LandingState::Ascending, 3.0)) << events_string(h.c);
+  ASSERT_TRUE(h.run_until_state(LandingState::Ascending, params.fsm.compensation_coast_s + 1.0)) << events_string(h.c);
   // THEN it climbs away: a retry, counted
   LandingEvent e = h.c.events().newest();
   EXPECT_EQ(e.from, LandingState::Compensation);
   EXPECT_EQ(e.reason, LandingGuard::PadLost);
-  // PadLost holds on stale vision OR on a heave filter unhealthy (or off-centre) for
-  // lost_debounce_s. Compensation starts above the ultrasonic's trusted range (0.75 m): there the
-  // heave filter leans on vision and turns unhealthy within ~0.5 s without it, before the vision is
-  // vision_stale_s old. So the row is taken no later than at stale vision, with its guard holding.
+  // PadLost holds on vision lost for compensation_coast_s OR on a heave filter unhealthy (or
+  // off-centre) for lost_debounce_s (off_centre_timeout_s). Meanwhile the vehicle backs off. Above
+  // the ultrasonic's trusted range (0.75 m) the heave filter leans on vision and turns unhealthy
+  // without it. So the row is taken no later than at compensation_coast_s, with its guard holding.
   // (t_vision: the last frame actually delivered, frames in flight at the switch-off included.)
   const LandingSnapshot& snap = h.c.snapshot();
-  EXPECT_LE(e.t - h.t_vision, params.fsm.vision_stale_s + 0.021);
+  EXPECT_LE(e.t - h.t_vision, params.fsm.compensation_coast_s + 0.021);
   EXPECT_GE(h.t_vision, t_vision);
-  EXPECT_TRUE(snap.vision_age_s > params.fsm.vision_stale_s || snap.heave_unhealthy_s > params.fsm.lost_debounce_s ||
+  EXPECT_TRUE(snap.vision_age_s > params.fsm.compensation_coast_s || snap.heave_unhealthy_s > params.fsm.lost_debounce_s ||
               snap.off_centre_s > params.fsm.off_centre_timeout_s)
       << "vision age " << snap.vision_age_s << ", heave unhealthy " << snap.heave_unhealthy_s;
   EXPECT_TRUE(guard_holds(LandingGuard::PadLost, snap, params.fsm));
@@ -989,7 +989,7 @@ TEST(LandingControllerScenario, PadLostInCompensationRetriesThenAborts) {
   // does not simply finish the descent on the ultrasonic alone within vision_stale_s)
   h.camera_on = false;
   h.follow = false;
-  ASSERT_TRUE(h.run_until_state(LandingState::Aborted, 3.0)) << events_string(h.c);
+  ASSERT_TRUE(h.run_until_state(LandingState::Aborted, params.fsm.compensation_coast_s + 1.0)) << events_string(h.c);
   h.follow = true;
   // THEN it aborts: holds abort_height_m above the last known pad position, and says so
   e = h.c.events().newest();
@@ -1534,8 +1534,9 @@ class RandomSequence {
     prev_sp_ = sp;
     if (!std::isfinite(t_step_)) fail("a non-finite step time was not refused");
     // vision older than the limit never leaves Tracking, Descending or Compensation
+    const double vision_limit_s = now == LandingState::Compensation ? fsm_.compensation_coast_s : fsm_.vision_stale_s;
     if ((now == LandingState::Tracking || now == LandingState::Descending || now == LandingState::Compensation) &&
-        !(t_step_ - h_.t_vision <= fsm_.vision_stale_s)) {
+        !(t_step_ - h_.t_vision <= vision_limit_s)) {
       fail("stale vision left the machine in Tracking/Descending/Compensation");
     }
     if ((before == LandingState::Tracking || before == LandingState::Descending ||
@@ -1709,6 +1710,46 @@ TEST(LandingControllerScenario, OffCentreInCompensationBacksOffWithoutARetry) {
   EXPECT_EQ(h.bad_setpoints, 0);
 }
 
+TEST(LandingControllerScenario, AVisionDropoutInCompensationBacksOffAndLandsWithoutARetry) {
+  // GIVEN a vehicle holding 0.3 m over a heaving deck in Compensation, timing its touchdown
+  Host h = host_in_tracking(18);
+  h.deck.heave_amp_m = 0.2;
+  reach_compensation(h);
+  ASSERT_TRUE(h.run_until([&] { return h.c.telemetry().compensation_phase == 1; }, 10.0)) << events_string(h.c);
+  const Params& params = h.c.params();
+  // WHEN the camera delivers nothing for 2 s (longer than vision_stale_s, shorter than compensation_coast_s)
+  h.camera_on = false;
+  const double t_off = h.t();
+  bool backed_off = false, final_descent = false;
+  double z_sp_backoff = kInf, max_descent_m = 0.0, min_gear = kInf;
+  while (h.t() < t_off + 2.0) {
+    h.tick();
+    const auto& tel = h.c.telemetry();
+    EXPECT_EQ(h.c.state(), LandingState::Compensation) << events_string(h.c);
+    if (tel.compensation_phase == 2) final_descent = true;
+    if (tel.compensation_phase == 3) {
+      // while backing off the setpoint never goes down (NED z never grows)
+      if (backed_off) max_descent_m = std::max(max_descent_m, h.sp.position_ned.z() - z_sp_backoff);
+      z_sp_backoff = backed_off ? std::min(z_sp_backoff, h.sp.position_ned.z()) : h.sp.position_ned.z();
+      backed_off = true;
+    }
+    if (h.t() > t_off + 1.8) min_gear = std::min(min_gear, h.gear_height_m());
+    EXPECT_FALSE(h.touching);
+  }
+  // THEN once the vision was stale it backed off (no final descent on a coasting pad estimate),
+  // climbing or holding, clear of the deck, with no retry used
+  EXPECT_TRUE(backed_off);
+  EXPECT_FALSE(final_descent);
+  EXPECT_LE(max_descent_m, 1e-9);
+  EXPECT_GT(min_gear, params.hold_height_m + 0.2);
+  EXPECT_EQ(h.c.retries(), 0);
+  // WHEN the camera is back THEN it re-centres, approaches again and lands, still with no retry
+  h.camera_on = true;
+  ASSERT_TRUE(h.run_until_state(LandingState::Landed, 30.0)) << events_string(h.c);
+  EXPECT_EQ(h.c.retries(), 0);
+  EXPECT_EQ(h.bad_setpoints, 0);
+}
+
 TEST(LandingControllerScenario, ARetryClimbsClearOfAHeavingDeckAtOnce) {
   for (const double clearance : {1.0, 0.0}) {
     // GIVEN a vehicle in Compensation over a deck heaving +-0.25 m (6 s period: up to 0.26 m/s)
@@ -1720,7 +1761,8 @@ TEST(LandingControllerScenario, ARetryClimbsClearOfAHeavingDeckAtOnce) {
     ASSERT_TRUE(h.run_until([&] { return h.c.telemetry().compensation_phase == 1; }, 10.0)) << events_string(h.c);
     // WHEN, holding 0.3 m over the deck to time the touchdown, the camera stops: the pad is lost, a retry starts
     h.camera_on = false;
-    ASSERT_TRUE(h.run_until_state(LandingState::Ascending, 3.0)) << events_string(h.c);
+    ASSERT_TRUE(h.run_until_state(LandingState::Ascending, h.c.params().fsm.compensation_coast_s + 1.0))
+        << events_string(h.c);
     const double t0 = h.t();
     double min_sp_clearance = kInf, min_gear = kInf;
     int not_climbing_ff = 0, ascending_steps = 0;

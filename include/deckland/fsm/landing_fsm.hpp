@@ -55,7 +55,7 @@ enum class LandingGuard : std::uint8_t {
   NotCentred,            ///< Descending: the horizontal error grew past descend_abort_radius_m
   TouchdownReady,        ///< contact, or a (measured) height under touchdown_height_m with |v_rel| under landing_rel_speed_mps
   TouchdownConfirmed,    ///< contact held for landed_confirm_s
-  PadLost,               ///< Compensation: vision stale; heave filter unhealthy for lost_debounce_s; off-centre for off_centre_timeout_s
+  PadLost,               ///< Compensation: no vision for compensation_coast_s; heave filter unhealthy for lost_debounce_s; off-centre for off_centre_timeout_s
   PadLostNoRetriesLeft,  ///< PadLost with every retry used (listed before PadLost)
   ReachedSearchHeight,   ///< Ascending: back at search height without the pad
   SearchExhausted,       ///< Searching: the spiral reached its maximum radius
@@ -126,7 +126,13 @@ struct FsmParams {
   double compensation_height_m = 1.4;     ///< m, under this (and centred, heave healthy) compensation starts
   double compensation_radius_m = 0.12;    ///< m, horizontal error that counts as centred for compensation
   double compensation_lost_radius_m = 0.35;  ///< m, off-centre beyond this in Compensation (see off_centre_timeout_s)
-  double lost_debounce_s = 0.5;           ///< s, an unhealthy heave filter this long in Compensation = pad lost
+  /// s, an unhealthy heave filter this long in Compensation = pad lost. deckland backs off meanwhile
+  /// (climbs to its deck clearance on the filter's prediction); paper() sets 0.5.
+  double lost_debounce_s = 2.0;
+  /// s, vision stale this long in Compensation = pad lost (other states: vision_stale_s). deckland
+  /// backs off once vision is stale (vision_stale_s), following the predicted pad, and approaches again
+  /// when it is back; paper() sets vision_stale_s (no back-off: stale is pad lost).
+  double compensation_coast_s = 3.0;
   /// s, off-centre (beyond compensation_lost_radius_m) this long in Compensation = pad lost. deckland
   /// backs off meanwhile (climbs while it re-centres, then approaches again: not a retry, the pad is
   /// still in view); the paper's laws do not, and paper() sets lost_debounce_s.
@@ -172,6 +178,8 @@ struct FsmParams {
       return "compensation_lost_radius_m";
     if (!(std::isfinite(lost_debounce_s) && lost_debounce_s >= 0.0)) return "lost_debounce_s";
     if (!(std::isfinite(off_centre_timeout_s) && off_centre_timeout_s >= 0.0)) return "off_centre_timeout_s";
+    if (!(std::isfinite(compensation_coast_s) && compensation_coast_s >= vision_stale_s && compensation_coast_s <= 60.0))
+      return "compensation_coast_s";
     if (!(std::isfinite(touchdown_height_m) && touchdown_height_m >= 0.0)) return "touchdown_height_m";
     if (!pos(landing_rel_speed_mps)) return "landing_rel_speed_mps";
     if (!pos(landed_confirm_s)) return "landed_confirm_s";
@@ -248,7 +256,9 @@ struct LandingSnapshot {
   const bool seen = s.frames_seen >= p.frames_to_see && vision_fresh && s.pad_seen_since_entry;
   const bool retries_left = s.retries < p.max_retries;
   const bool timed_out = s.time_in_state_s > p.timeout_s(s.state);
-  const bool pad_lost = !vision_fresh || s.heave_unhealthy_s > p.lost_debounce_s || s.off_centre_s > p.off_centre_timeout_s;
+  // (PadLost is a Compensation guard: there vision may coast up to compensation_coast_s)
+  const bool pad_lost = !(s.vision_age_s <= p.compensation_coast_s) || s.heave_unhealthy_s > p.lost_debounce_s ||
+                        s.off_centre_s > p.off_centre_timeout_s;
   switch (g) {
     case LandingGuard::NearVessel: return s.vessel_distance_m <= p.rendezvous_radius_m;
     case LandingGuard::PadSeen: return seen;
