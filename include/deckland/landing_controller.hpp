@@ -592,7 +592,17 @@ class LandingController {
     if (heave_ok_ && t > heave_now_.time()) {
       heave_ok_ = heave_now_.predict(t, vertical_accel(now_)) == Status::Ok;
     }
-    if (heave_ok_) {
+    Scalar z_pred = kNaN, vz_pred = kNaN;
+    if (heave_ok_ && p_.deck_prediction && p_.predictor_fills_range_gaps && !heave_.healthy(t) && deck_.healthy() &&
+        deck_.predict(t, z_pred, vz_pred) == Status::Ok && std::isfinite(z_pred) && std::isfinite(vz_pred)) {
+      // no range reading accepted lately: the filter only dead-reckons, on a deck model that knows
+      // nothing of the waves (it runs a deck through the trough it is turning in, and it takes the
+      // vehicle's own descent for the deck's). The wave model's prediction instead.
+      deck_z_ = z_pred;
+      deck_vz_ = vz_pred;
+      rel_vz_ = now_.v_world_mps.z() - vz_pred;
+      height_ = deck_z_ - z_sensor_ - sensor_to_gear;
+    } else if (heave_ok_) {
       deck_z_ = z_sensor_ + heave_now_.d_m();
       rel_vz_ = heave_now_.v_rel_z_mps();
       deck_vz_ = heave_now_.deck_velocity_z(now_.v_world_mps.z());

@@ -109,6 +109,10 @@ struct LandingParams {
   bool latency_compensation = true;   ///< place each image with the vehicle state at its exposure time
   bool velocity_feedforward = true;   ///< feed the pad's estimated velocity (and the deck's) forward
   bool deck_prediction = true;        ///< time the touchdown on the predicted heave (deck_predictor)
+  /// With deck_prediction: while the heave filter has no range reading accepted lately (not
+  /// healthy), the deck's height and speed come from the wave model's prediction, not from the
+  /// filter's dead reckoning.
+  bool predictor_fills_range_gaps = true;
   bool gate_pad_measurements = true;  ///< reject pad positions inconsistent with the track (false detections)
   bool use_vehicle_acceleration = true;  ///< feed the autopilot's vertical acceleration to the heave filter
   /// Move the search circles with the vessel's GNSS fix (a drifting vessel

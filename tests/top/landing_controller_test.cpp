@@ -1750,6 +1750,43 @@ TEST(LandingControllerScenario, AVisionDropoutInCompensationBacksOffAndLandsWith
   EXPECT_EQ(h.bad_setpoints, 0);
 }
 
+TEST(LandingControllerScenario, ARangeGapInCompensationIsBridgedByTheWavePrediction) {
+  double max_error_m[2] = {0.0, 0.0};
+  bool touched[2] = {false, false};
+  for (const bool fill : {true, false}) {
+    const int k = fill ? 0 : 1;
+    // GIVEN a vehicle holding 0.3 m over a deck heaving +-0.2 m, the wave model warmed up
+    Params params;
+    params.predictor_fills_range_gaps = fill;
+    params.deck_predictor.warmup_s = 3.0;
+    Host h = host_in_tracking(20, params);
+    h.deck.heave_amp_m = 0.2;
+    reach_compensation(h);
+    ASSERT_TRUE(h.run_until([&] { return h.c.telemetry().compensation_phase == 1; }, 10.0)) << events_string(h.c);
+    ASSERT_TRUE(h.c.telemetry().predictor_healthy);
+    // WHEN the range sensor is silent for 1 s
+    h.range_on = false;
+    int unmeasured = 0;
+    for (int i = 0; i < 100; ++i) {
+      h.tick();
+      touched[k] = touched[k] || h.touching;
+      if (h.t() - h.c.heave_filter().last_range_time() <= params.heave.healthy_range_age_s) continue;
+      ++unmeasured;
+      max_error_m[k] = std::max(max_error_m[k], std::abs(h.c.telemetry().deck_z_m - h.deck.position(h.t()).z()));
+    }
+    EXPECT_GT(unmeasured, 70);
+    EXPECT_EQ(h.bad_setpoints, 0);
+  }
+  // THEN the deck's height comes from the wave model's prediction (a model fitted on 3 s of data:
+  // within 0.15 m over 1 s) and the vehicle keeps clear of the deck. The heave filter's own dead
+  // reckoning takes the vehicle's motion for the deck's: with the vehicle following it, it drifts
+  // three times as far (here 0.49 m, into the deck)
+  EXPECT_LT(max_error_m[0], 0.15);
+  EXPECT_FALSE(touched[0]);
+  EXPECT_LT(3.0 * max_error_m[0], max_error_m[1]) << "predicted " << max_error_m[0] << " m, dead-reckoned "
+                                                  << max_error_m[1] << " m, touched " << touched[1];
+}
+
 TEST(LandingControllerScenario, ARetryClimbsClearOfAHeavingDeckAtOnce) {
   for (const double clearance : {1.0, 0.0}) {
     // GIVEN a vehicle in Compensation over a deck heaving +-0.25 m (6 s period: up to 0.26 m/s)
