@@ -595,9 +595,10 @@ class LandingController {
     Scalar z_pred = kNaN, vz_pred = kNaN;
     if (heave_ok_ && p_.deck_prediction && p_.predictor_fills_range_gaps && !heave_.healthy(t) && deck_.healthy() &&
         deck_.predict(t, z_pred, vz_pred) == Status::Ok && std::isfinite(z_pred) && std::isfinite(vz_pred)) {
-      // no range reading accepted lately: the filter only dead-reckons, on a deck model that knows
-      // nothing of the waves (it runs a deck through the trough it is turning in, and it takes the
-      // vehicle's own descent for the deck's). The wave model's prediction instead.
+      // no range reading accepted lately: the filter dead-reckons (or leans on vision) on a deck
+      // model that knows nothing of the waves (it runs a deck through the trough it is turning in,
+      // and, without a measurement, takes the vehicle's own descent for the deck's). The wave
+      // model's prediction instead (predictor_fills_range_gaps).
       deck_z_ = z_pred;
       deck_vz_ = vz_pred;
       rel_vz_ = now_.v_world_mps.z() - vz_pred;
@@ -975,7 +976,8 @@ class LandingController {
     const bool heave_backoff = heave_unhealthy_s_ > p_.heave_backoff_after_s;
     if ((comp_phase_ == 0 || comp_phase_ == 1) && (!vision_fresh || heave_backoff)) comp_phase_ = 3;
     // in the final descent stale vision backs off too: a gear that has not met the deck by then is
-    // hovering over a height estimate dead-reckoned through the range sensor's blind zone
+    // hovering over a height estimate carried through the range sensor's blind zone, and over a pad
+    // position that is only predicted
     if (comp_phase_ == 2 && !vision_fresh) comp_phase_ = 3;
     switch (comp_phase_) {
       case 0:  // approach at the compensation descent speed down to the hold height

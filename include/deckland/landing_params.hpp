@@ -109,9 +109,10 @@ struct LandingParams {
   bool latency_compensation = true;   ///< place each image with the vehicle state at its exposure time
   bool velocity_feedforward = true;   ///< feed the pad's estimated velocity (and the deck's) forward
   bool deck_prediction = true;        ///< time the touchdown on the predicted heave (deck_predictor)
-  /// With deck_prediction: while the heave filter has no range reading accepted lately (not
-  /// healthy), the deck's height and speed come from the wave model's prediction, not from the
-  /// filter's dead reckoning.
+  /// With deck_prediction: while the heave filter is not healthy (no range reading accepted within
+  /// heave.healthy_range_age_s; vision distances may still be fused into it, above the range
+  /// sensor's reach), the deck's height and speed come from the deck predictor once it is healthy,
+  /// not from the filter, whose deck model knows nothing of the waves.
   bool predictor_fills_range_gaps = true;
   bool gate_pad_measurements = true;  ///< reject pad positions inconsistent with the track (false detections)
   bool use_vehicle_acceleration = true;  ///< feed the autopilot's vertical acceleration to the heave filter

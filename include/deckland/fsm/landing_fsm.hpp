@@ -127,7 +127,7 @@ struct FsmParams {
   double compensation_radius_m = 0.12;    ///< m, horizontal error that counts as centred for compensation
   double compensation_lost_radius_m = 0.35;  ///< m, off-centre beyond this in Compensation (see off_centre_timeout_s)
   /// s, an unhealthy heave filter this long in Compensation = pad lost. deckland backs off meanwhile
-  /// (climbs to its deck clearance on the filter's prediction); paper() sets 0.5.
+  /// (climbs to its deck clearance on the predicted deck); paper() sets 0.5.
   double lost_debounce_s = 2.0;
   /// s, vision stale this long in Compensation = pad lost (other states: vision_stale_s). deckland
   /// backs off once vision is stale (vision_stale_s), following the predicted pad, and approaches again
