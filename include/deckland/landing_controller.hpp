@@ -970,8 +970,10 @@ class LandingController {
     Scalar h_ceiling = std::numeric_limits<Scalar>::infinity();
     // back off (phase 3): off-centre at any phase; before the final descent also on stale vision (the
     // pad followed on its prediction) or on an unhealthy heave filter (the deck followed on its prediction)
-    const bool vision_fresh = t - t_last_vision_ <= p_.fsm.vision_stale_s;
-    const bool heave_measured = heave_.healthy(t);
+    // (this tick's snapshot holds both: vision_age_s = t - t_last_vision_; height_measured = heave_ok_ &&
+    // heave_.healthy(t), and heave_ok_ holds here)
+    const bool vision_fresh = snap_.vision_age_s <= p_.fsm.vision_stale_s;
+    const bool heave_measured = snap_.height_measured;
     if (comp_phase_ != 3 && have_meas_ && e_xy_.norm() > p_.fsm.compensation_lost_radius_m) comp_phase_ = 3;
     const bool heave_backoff = heave_unhealthy_s_ > p_.heave_backoff_after_s;
     if ((comp_phase_ == 0 || comp_phase_ == 1) && (!vision_fresh || heave_backoff)) comp_phase_ = 3;
@@ -993,7 +995,7 @@ class LandingController {
         // the final descent only on a recent frame: the pad's sway makes a coasting prediction wrong
         // by decimetres within a second (sea state 3)
         if (have_meas_ && e_xy_.norm() <= p_.fsm.compensation_radius_m &&
-            t - t_last_vision_ <= p_.final_descent_max_vision_age_s && touchdown_window_open(t))
+            snap_.vision_age_s <= p_.final_descent_max_vision_age_s && touchdown_window_open(t))
           comp_phase_ = 2;
         break;
       case 3:  // back off: climb while re-centring, then approach again
@@ -1018,11 +1020,10 @@ class LandingController {
     // rising deck up, but not a deck estimate falling away (the range sensor past the deck's edge),
     // nor one dragged down by the vehicle's own descent (a filter that lost its range sensor
     // explains the vehicle's motion as the deck's: a setpoint on it runs away into the deck).
-    const bool world_hold = comp_phase_ == 3;
-    if (world_hold && !world_hold_) {
+    if (comp_phase_ == 3 && !world_hold_) {
       world_hold_ = true;
       z_hold_ = last_sp_.valid ? last_sp_.position_ned.z() : p.z();  // from where the vehicle was sent
-    } else if (!world_hold && world_hold_) {
+    } else if (comp_phase_ != 3 && world_hold_) {
       world_hold_ = false;
       h_ref_ = std::max(h_ref_, deck_z_ - z_hold_ - p_.gear_bottom_z_body_m);  // go on from where it is
     }
