@@ -88,6 +88,7 @@ struct LandingTelemetry {
   bool heave_healthy = false;
   bool predictor_healthy = false;
   int compensation_phase = 0;  ///< 0 approach, 1 hold (timing the touchdown), 2 final descent, 3 back off (off-centre)
+  bool blind_hold = false;     ///< the approach or hold paused, no height measured (Params::blind_hold_after_s)
   bool contact_reported = false;  ///< the land detector's (fresh) contact flag, as reported
   bool contact_counted = false;   ///< ... and consistent with the height estimates: what the state machine sees
 };
@@ -666,6 +667,7 @@ class LandingController {
     tel_.tags_used = tags_used_;
     tel_.predictor_healthy = deck_.healthy();
     tel_.compensation_phase = comp_phase_;
+    tel_.blind_hold = false;  // compensation_z() sets it
   }
 
   void snapshot(TimeS t) noexcept {
@@ -981,7 +983,12 @@ class LandingController {
     // hovering over a height estimate carried through the range sensor's blind zone, and over a pad
     // position that is only predicted
     if (comp_phase_ == 2 && !vision_fresh) comp_phase_ = 3;
-    switch (comp_phase_) {
+    // blind (no height measurement of any kind for blind_hold_after_s) in the approach or the hold:
+    // pause there, holding the world height (below), until the next accepted measurement
+    const bool blind = (comp_phase_ == 0 || comp_phase_ == 1) &&
+                       !(t - heave_.last_accepted_time() <= p_.blind_hold_after_s);
+    tel_.blind_hold = blind;
+    if (!blind) switch (comp_phase_) {  // blind: h_ref_ stays, no final descent starts
       case 0:  // approach at the compensation descent speed down to the hold height
         h_rate = -p_.compensation_descent_mps;
         if (h_ref_ + h_rate * dt <= p_.hold_height_m) {
@@ -1013,17 +1020,24 @@ class LandingController {
         }
         break;
     }
-    h_ref_ = std::clamp(h_ref_ + h_rate * dt, Scalar(-0.2), h_ceiling);
+    // The reference may go 0.2 m below the deck, or 0.2 m below the estimated height when that is
+    // lower: a gear that has not met the deck is above it, so an estimate under zero is wrong by at
+    // least that much (the blind zone, vision lost at close range) and a fixed floor left the vehicle
+    // hovering centimetres over the deck while the pad drifted out from under it (sea state 3, no
+    // faults: the campaign's seed 96 at 0.35 m/s drift, a missed pad).
+    const Scalar h_floor = std::isfinite(height_) ? std::min(Scalar(-0.2), height_ - Scalar(0.2)) : Scalar(-0.2);
+    h_ref_ = std::clamp(h_ref_ + h_rate * dt, h_floor, std::max(h_floor, h_ceiling));
     vff.z() = deck_vz_ - h_rate;  // NED: a falling height reference is a downward velocity
     aff.z() = heave_now_.a_deck_z_mps2();
-    // Backing off, the setpoint climbs or holds its world height, never descends: it follows a
-    // rising deck up, but not a deck estimate falling away (the range sensor past the deck's edge),
+    // Backing off or blind, the setpoint climbs or holds its world height, never descends: it follows
+    // a rising deck up, but not a deck estimate falling away (the range sensor past the deck's edge),
     // nor one dragged down by the vehicle's own descent (a filter that lost its range sensor
     // explains the vehicle's motion as the deck's: a setpoint on it runs away into the deck).
-    if (comp_phase_ == 3 && !world_hold_) {
+    const bool hold_world = comp_phase_ == 3 || blind;
+    if (hold_world && !world_hold_) {
       world_hold_ = true;
       z_hold_ = last_sp_.valid ? last_sp_.position_ned.z() : p.z();  // from where the vehicle was sent
-    } else if (comp_phase_ != 3 && world_hold_) {
+    } else if (!hold_world && world_hold_) {
       world_hold_ = false;
       h_ref_ = std::max(h_ref_, deck_z_ - z_hold_ - p_.gear_bottom_z_body_m);  // go on from where it is
     }

@@ -168,7 +168,17 @@ struct LandingParams {
   /// s: the heave filter unhealthy this long in Compensation, before the final descent, backs off
   /// too (on stale vision it backs off once vision is stale, fsm.vision_stale_s). Shorter gaps
   /// between accepted range readings are common over a tilting deck and are ridden through.
-  Scalar heave_backoff_after_s = Scalar(0.5);
+  /// 0.25 s: in the all-faults campaign (5,000 landings) 0.5 s let 19 landings end unsafely, 0.25 s 11
+  /// (the deck at sea state 3 turns from falling to rising at 1 m/s within half a second).
+  Scalar heave_backoff_after_s = Scalar(0.25);
+  /// s: in Compensation's approach and hold, no height measurement of any kind (a range reading or a
+  /// vision distance) accepted by the heave filter for this long pauses the approach: the height
+  /// reference stops where it is and the setpoint holds its world height (it follows a rising deck
+  /// up, never a deck estimate down). The filter is then dead-reckoning the deck on its model and
+  /// explains the vehicle's own descent as the deck's: a setpoint on it runs into a deck that turned.
+  /// The approach goes on with the first accepted measurement (no back-off, no retry). A 30 Hz range
+  /// sensor leaves 33 ms between readings: 0.1 s is three readings missed or rejected. Infinity: off.
+  Scalar blind_hold_after_s = Scalar(0.1);
   /// s: Compensation starts its final descent only on a pad frame at most this old (its exposure);
   /// over a swaying deck a coasting pad prediction is decimetres off within a second.
   Scalar final_descent_max_vision_age_s = Scalar(0.4);
@@ -270,6 +280,10 @@ struct LandingParams {
     FsmParams f;
     f.touchdown_height_m = 0.0;  // deckland cuts the motors at contact (or at a zero height the range sensor measured)
     f.search_height_m = 7.5;     // the 0.30 m tags are ~21 px from there: seen, with a wide view
+    // Every back-off that ends in a retry costs one; with vision dropouts of up to 3 s and range
+    // bursts (all-faults campaign, 5,000 landings) 3 retries aborted 1.0 % of the landings, 5 0.1 %.
+    // Each retry starts from a safe height (min_deck_clearance_m), so more of them add no risk.
+    f.max_retries = 5;
     return f;
   }
 
@@ -290,10 +304,12 @@ struct LandingParams {
     p.fsm.lost_debounce_s = 0.5;
     p.fsm.off_centre_timeout_s = p.fsm.lost_debounce_s;
     p.fsm.compensation_coast_s = p.fsm.vision_stale_s;
+    p.fsm.max_retries = FsmParams{}.max_retries;  // 3
     // The basic Kalman filter: constant velocity (white deck acceleration), ultrasonic only.
     p.heave.deck_accel_tau_s = Scalar(0.05);
     p.heave.deck_accel_sd_mps2 = Scalar(2.0);   // PSD 2 sd^2 tau = 0.4 m^2/s^3
     p.heave.range_use_beyond_trusted = false;
+    p.heave.range_jump_m = Scalar(0);           // every reading goes to the gate
     p.fsm.compensation_height_m = 0.65;         // the ultrasonic (0.1 m above the gear) trusted under 0.75 m
     p.fsm.tracking_height_m = 0.55;
     p.fsm.touchdown_height_m = 0.05;            // "very low" thresholds: the motors cut 5 cm above the pad
@@ -336,6 +352,7 @@ struct LandingParams {
       return {"", "min_deck_clearance_m"};
     if (!pos(backoff_climb_mps) || backoff_climb_mps > Scalar(3)) return {"", "backoff_climb_mps"};
     if (!(std::isfinite(heave_backoff_after_s) && heave_backoff_after_s >= Scalar(0))) return {"", "heave_backoff_after_s"};
+    if (!(blind_hold_after_s >= Scalar(0))) return {"", "blind_hold_after_s"};  // NaN fails, +inf is off
     if (!pos(final_descent_max_vision_age_s)) return {"", "final_descent_max_vision_age_s"};
     if (!(std::isfinite(max_touchdown_wait_s) && max_touchdown_wait_s >= Scalar(0))) return {"", "max_touchdown_wait_s"};
     if (!pos(autopilot_z_p)) return {"", "autopilot_z_p"};

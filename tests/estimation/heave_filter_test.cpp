@@ -349,6 +349,11 @@ TYPED_TEST(HeaveFilterTyped, ReinitialisesAfterNConsistentRejectionsWhenTheVehic
   int k = 0;
   for (; k <= 90; ++k) ASSERT_EQ(f.update_range(k / 30.0, Scalar(0.5), Scalar(0)), Status::Ok);
   // GIVEN a converged filter WHEN the distance steps by +0.3 m (the vehicle passed over a step)
+  // the first reading at the new distance is a jump from the previous one (range_jump_m): rejected
+  // before the gate, it does not count toward the re-initialisation
+  EXPECT_EQ(f.update_range(k++ / 30.0, Scalar(0.8), Scalar(0)), Status::GateRejected);
+  EXPECT_EQ(f.consecutive_rejections(), 0);
+  EXPECT_EQ(f.counters().range_jumps, 1u);
   const int n = f.params().reinit_after_rejections;
   for (int i = 1; i < n; ++i, ++k) {
     EXPECT_EQ(f.update_range(k / 30.0, Scalar(0.8), Scalar(0)), Status::GateRejected) << i;
@@ -371,8 +376,9 @@ TEST(HeaveFilter, RecoversWhenItStartedOnASpike) {
   HeaveFilter<double> f;
   ASSERT_EQ(f.update_range(0.0, 3.0, 0.0), Status::Ok);
   // WHEN the true readings follow THEN they are rejected until N of them agree, and the filter restarts on them
+  // (the first is also a jump from the spike, range_jump_m, and is not counted: N + 1 readings in all)
   int k = 1;
-  for (; k < f.params().reinit_after_rejections; ++k) EXPECT_EQ(f.update_range(k / 30.0, 0.5, 0.0), Status::GateRejected);
+  for (; k <= f.params().reinit_after_rejections; ++k) EXPECT_EQ(f.update_range(k / 30.0, 0.5, 0.0), Status::GateRejected);
   EXPECT_EQ(f.update_range(k++ / 30.0, 0.5, 0.0), Status::Reinitialized);
   for (int i = 0; i < 30; ++i, ++k) EXPECT_EQ(f.update_range(k / 30.0, 0.5, 0.0), Status::Ok);
   EXPECT_NEAR(f.d_m(), 0.5, 1e-3);
@@ -386,10 +392,42 @@ TEST(HeaveFilter, InconsistentSpikesNeverChainIntoAReinitialisation) {
   // GIVEN a burst of wild readings that disagree with each other
   const double wild[] = {1.1, 3.0, 0.25, 2.2, 1.5, 3.6, 0.9, 2.9, 1.3, 3.3};
   for (double z : wild) EXPECT_EQ(f.update_range(k++ / 30.0, z, 0.0), Status::GateRejected) << z;
-  // THEN none was fused and the estimate is intact.
+  // THEN none was fused and the estimate is intact; the first true reading is a jump from the last
+  // wild one (range_jump_m), the next is fused.
   EXPECT_EQ(f.counters().reinitializations, 0u);
   EXPECT_NEAR(f.d_m(), 0.5, 0.01);
+  EXPECT_EQ(f.update_range(k++ / 30.0, 0.5, 0.0), Status::GateRejected);
   EXPECT_EQ(f.update_range(k++ / 30.0, 0.5, 0.0), Status::Ok);
+}
+
+TEST(HeaveFilter, ASpikeInsideTheGateIsRejectedAsAJumpFromThePreviousReading) {
+  // GIVEN a filter that has seen no reading for 0.4 s (its sd(d) grown) after a spike
+  // burst, the deck 0.5 m below
+  HeaveFilter<double> f;
+  int k = 0;
+  for (; k <= 90; ++k) ASSERT_EQ(f.update_range(k / 30.0, 0.5, 0.0), Status::Ok);
+  EXPECT_EQ(f.update_range(k++ / 30.0, 2.5, 0.0), Status::GateRejected);  // wild
+  k += 12;
+  // WHEN a spike lands 0.12 m from the deck
+  HeaveFilter<double> off = f;
+  HeaveFilterParams<double> q = off.params();
+  q.range_jump_m = 0.0;
+  ASSERT_EQ(off.set_params(q), Status::Ok);
+  const Status gated = off.update_range(k / 30.0, 0.62, 0.0);
+  // THEN without the jump check the gate takes it (the NIS is under 16) and the estimate moves
+  ASSERT_EQ(gated, Status::Ok) << "precondition: the spike must be inside the gate";
+  EXPECT_GT(off.d_m(), 0.53);
+  // and with it the reading is rejected as a jump (2.5 m -> 0.62 m in 0.43 s), nothing fused,
+  const HeaveFilter<double> before = f;
+  EXPECT_EQ(f.update_range(k / 30.0, 0.62, 0.0), Status::GateRejected);
+  EXPECT_EQ(f.counters().range_jumps, 2u);
+  EXPECT_NEAR(f.d_m(), before.d_m(), 0.02);
+  EXPECT_EQ(f.last_range_time(), before.last_range_time());
+  // the filter predicted to the stamp, and the next true reading (consistent with 0.62) is fused.
+  EXPECT_DOUBLE_EQ(f.time(), k / 30.0);
+  ++k;
+  EXPECT_EQ(f.update_range(k / 30.0, 0.5, 0.0), Status::Ok);
+  EXPECT_NEAR(f.d_m(), 0.5, 0.01);
 }
 
 TYPED_TEST(HeaveFilterTyped, IrregularTimeSteps) {

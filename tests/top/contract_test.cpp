@@ -1267,8 +1267,23 @@ TEST(Contract, HeaveFilterRangeDeadZone) {
 }
 
 TEST(Contract, HeaveFilterRangeSpike) {
-  // A reading 0.5 m off a well-settled estimate: gated, the filter only predicted to its stamp.
+  // A reading 0.5 m off a well-settled estimate: rejected as a jump from the previous reading
+  // (range_jump_m), the filter only predicted to its stamp ...
+  {
+    HeaveFilter<double> f = settled_heave();
+    EXPECT_EQ(f.update_range(2.01, 1.5, 0.0), Status::GateRejected);
+    EXPECT_EQ(f.time(), 2.01);
+    EXPECT_NEAR(f.d_m(), 1.0, 1e-3);
+    EXPECT_EQ(f.counters().range_jumps, 1u);
+    EXPECT_EQ(f.consecutive_rejections(), 0);
+    EXPECT_EQ(f.last_range_time(), 1.98);
+    EXPECT_TRUE(heave_finite(f));
+  }
+  // ... and with the jump check off, gated by its NIS.
   HeaveFilter<double> f = settled_heave();
+  HeaveFilterParams<double> q = f.params();
+  q.range_jump_m = 0.0;
+  ASSERT_EQ(f.set_params(q), Status::Ok);
   EXPECT_EQ(f.update_range(2.01, 1.5, 0.0), Status::GateRejected);
   EXPECT_EQ(f.time(), 2.01);
   EXPECT_NEAR(f.d_m(), 1.0, 1e-3);
@@ -1279,10 +1294,10 @@ TEST(Contract, HeaveFilterRangeSpike) {
 }
 
 TEST(Contract, HeaveFilterRangeRepeatedSpikes) {
-  // reinit_after_rejections consistent spikes: the deck really is there; restart on it.
+  // A jump, then reinit_after_rejections consistent spikes: the deck really is there; restart on it.
   HeaveFilter<double> f = settled_heave();
   Status s = Status::Ok;
-  for (int i = 1; i <= 5; ++i) s = f.update_range(2.0 + 0.03 * i, 1.5, 0.0);
+  for (int i = 1; i <= 6; ++i) s = f.update_range(2.0 + 0.03 * i, 1.5, 0.0);
   EXPECT_EQ(s, Status::Reinitialized);
   EXPECT_EQ(f.d_m(), 1.5);
   EXPECT_TRUE(heave_finite(f));
@@ -2189,6 +2204,10 @@ TEST(Contract, ParamsLandingValidateNamesGroupField) {
       {[](P& p) { p.backoff_climb_mps = kNaN; }, "backoff_climb_mps"},
       {[](P& p) { p.heave_backoff_after_s = -0.1; }, "heave_backoff_after_s"},
       {[](P& p) { p.heave_backoff_after_s = kNaN; }, "heave_backoff_after_s"},
+      {[](P& p) { p.blind_hold_after_s = -0.1; }, "blind_hold_after_s"},
+      {[](P& p) { p.blind_hold_after_s = kNaN; }, "blind_hold_after_s"},
+      {[](P& p) { p.heave.range_jump_m = -0.1; }, "heave.range_jump_m"},
+      {[](P& p) { p.heave.range_jump_rate_mps = kNaN; }, "heave.range_jump_rate_mps"},
       {[](P& p) { p.final_descent_max_vision_age_s = 0.0; }, "final_descent_max_vision_age_s"},
       {[](P& p) { p.final_descent_max_vision_age_s = kInf; }, "final_descent_max_vision_age_s"},
       {[](P& p) { p.max_touchdown_wait_s = -1.0; }, "max_touchdown_wait_s"},
@@ -2671,9 +2690,10 @@ TEST(Contract, ControllerRangeDeadZone) {
 }
 
 TEST(Contract, ControllerRangeSpike) {
-  // The ultrasonic reporting the deck 0.3 m closer (a wet-deck echo): gated; after five consistent
-  // ones the filter restarts on them (Reinitialized). Never a Landing on it. (The hold is at a range
-  // of about 0.6 m: a shift of 0.4 m would put the readings in the 0.2 m dead zone, InDeadZone, and
+  // The ultrasonic reporting the deck 0.25 m closer (a wet-deck echo): a jump, then gated; after five
+  // consistent ones the filter restarts on them (Reinitialized). Never a Landing on it. (The hold is at a
+  // range of about 0.6 m, less while the heave filter is blind and the setpoint holds its world height
+  // over a rising deck: a larger shift would put the readings in the 0.2 m dead zone, InDeadZone, and
   // never reach the gate; the precondition below checks the shifted readings stay out of it.)
   Sim s = hold();
   s.ranges = false;
@@ -2682,7 +2702,7 @@ TEST(Contract, ControllerRangeSpike) {
   Status first = Status::Ok;
   EXPECT_TRUE(safe_run(s, 100, [&](Sim& x) {
     if (x.k % 3 != 0) return;
-    const double r = x.range() - 0.3;
+    const double r = x.range() - 0.25;
     EXPECT_GT(r, dead_zone + 0.02) << "precondition: the spike must stay out of the dead zone";
     const Status st = x.ctl.push_range(x.t, r);
     if (n++ == 0) first = st;

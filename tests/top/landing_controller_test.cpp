@@ -1750,6 +1750,60 @@ TEST(LandingControllerScenario, AVisionDropoutInCompensationBacksOffAndLandsWith
   EXPECT_EQ(h.bad_setpoints, 0);
 }
 
+TEST(LandingControllerScenario, WithNoHeightMeasuredTheApproachPausesAtItsWorldHeight) {
+  double descent_m[2] = {0.0, 0.0};
+  for (const bool hold : {true, false}) {
+    const int k = hold ? 0 : 1;
+    // GIVEN a vehicle holding 0.3 m over a deck heaving +-0.2 m, the deck starting to fall
+    Params params;
+    if (!hold) params.blind_hold_after_s = kInf;
+    Host h = host_in_tracking(18, params);
+    h.deck.heave_amp_m = 0.2;
+    reach_compensation(h);
+    ASSERT_TRUE(h.run_until([&] { return h.c.telemetry().compensation_phase == 1; }, 10.0)) << events_string(h.c);
+    ASSERT_TRUE(h.run_until([&] { return h.deck.position(h.t() + 0.05).z() - h.deck.position(h.t()).z() > 0.005; },
+                            10.0));
+    const Params& p = h.c.params();
+    // WHEN neither the range sensor nor the camera delivers anything for 0.2 s (shorter than the back-off's 0.25 s)
+    h.camera_on = false;
+    h.range_on = false;
+    const double t_off = h.t();
+    bool blind = false, other_phase = false;
+    double z_first_blind = kNaN;
+    while (h.t() < t_off + 0.2) {
+      h.tick();
+      const auto& tel = h.c.telemetry();
+      if (tel.compensation_phase != 1) other_phase = true;
+      blind = blind || tel.blind_hold;
+      // from the first setpoint after 0.1 s (the default blind_hold_after_s) with nothing measured
+      if (h.t() - h.c.heave_filter().last_accepted_time() > 0.11) {
+        if (std::isnan(z_first_blind)) z_first_blind = h.sp.position_ned.z();
+        descent_m[k] = std::max(descent_m[k], h.sp.position_ned.z() - z_first_blind);
+      }
+      EXPECT_FALSE(h.touching);
+    }
+    if (hold) {
+      // THEN after blind_hold_after_s without a measurement the approach pauses: still in the hold
+      // (no final descent, no back-off), the setpoint never lower in the world than where it paused
+      EXPECT_TRUE(blind);
+      EXPECT_FALSE(std::isnan(z_first_blind));
+      EXPECT_FALSE(other_phase);
+      EXPECT_LE(descent_m[k], 1e-9);
+      EXPECT_GT(p.blind_hold_after_s, 0.0);
+    }
+    // WHEN the sensors are back THEN the pause ends and it lands, with no retry
+    h.camera_on = true;
+    h.range_on = true;
+    h.run(0.2);
+    EXPECT_FALSE(h.c.telemetry().blind_hold);
+    ASSERT_TRUE(h.run_until_state(LandingState::Landed, 30.0)) << events_string(h.c);
+    EXPECT_EQ(h.c.retries(), 0);
+    EXPECT_EQ(h.bad_setpoints, 0);
+  }
+  // (without the pause the setpoint follows the dead-reckoned deck down; with it, it does not)
+  EXPECT_GT(descent_m[1], 0.005) << "the case the pause is for: " << descent_m[1];
+}
+
 TEST(LandingControllerScenario, ARangeGapInCompensationIsBridgedByTheWavePrediction) {
   double max_error_m[2] = {0.0, 0.0};
   bool touched[2] = {false, false};
@@ -1792,6 +1846,11 @@ TEST(LandingControllerScenario, ARetryClimbsClearOfAHeavingDeckAtOnce) {
     // GIVEN a vehicle in Compensation over a deck heaving +-0.25 m (6 s period: up to 0.26 m/s)
     Params params;
     params.min_deck_clearance_m = clearance;
+    // (blind hold off: when the camera stops, this host's ideal velocity autopilot and its
+    // differentiated acceleration make the heave estimate run away for a few tenths of a second,
+    // with or without it; the blind hold then keeps the vehicle at the top of the excursion, 1.3 m,
+    // and Ascending would not start low, which is what the clearance-0 case checks)
+    params.blind_hold_after_s = kInf;
     Host h = host_in_tracking(16, params);
     h.deck.heave_amp_m = 0.25;
     reach_compensation(h);

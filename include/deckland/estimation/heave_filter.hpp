@@ -92,6 +92,15 @@ struct HeaveFilterParams {
   int reinit_after_rejections = 5;                ///< consecutive consistent rejections that re-initialise (>= 1)
   Scalar reinit_consistency_m = Scalar(0.1);      ///< m, a rejection counts toward re-initialisation only if it
                                                   ///< is within this of the previous rejected one (else the run restarts)
+  /// m and m/s: a range reading further than range_jump_m + range_jump_rate_mps * dt from the previous
+  /// reading that reached the filter (accepted or not, dt seconds before) is a jump: GateRejected, not
+  /// fused. A spike burst (wet deck, spray: uniformly random echoes) puts some readings inside the NIS
+  /// gate of a filter that has not fused for a while; a real change is seen by two readings in a row.
+  /// The first reading after a jump is lost, a run of consistent ones goes to the gate (and to the
+  /// re-initialisation). The rate covers a vehicle closing on a heaving deck at 30 Hz (about 1.5 m/s
+  /// relative at most: 0.05 m per reading, half of range_jump_m). 0: off (the paper).
+  Scalar range_jump_m = Scalar(0.1);
+  Scalar range_jump_rate_mps = Scalar(1.0);
   TimeS max_gap_s = 1.0;                          ///< s, with no accepted measurement for longer, the state is dropped
                                                   ///< (TimeGap) and the next measurement re-initialises
 
@@ -144,6 +153,8 @@ struct HeaveFilterParams {
     if (!pos(gate_nis)) return "gate_nis";
     if (reinit_after_rejections < 1) return "reinit_after_rejections";
     if (!pos(reinit_consistency_m)) return "reinit_consistency_m";
+    if (!in(range_jump_m, Scalar(0), Scalar(100))) return "range_jump_m";
+    if (!in(range_jump_rate_mps, Scalar(0), Scalar(100))) return "range_jump_rate_mps";
     if (!pos(max_gap_s) || max_gap_s > 60.0) return "max_gap_s";  // bounds the propagation loop
     if (!nonneg(accel_timeout_s)) return "accel_timeout_s";
     if (!nonneg(accel_noise_psd) || accel_noise_psd > Scalar(1e3)) return "accel_noise_psd";
@@ -164,7 +175,8 @@ struct HeaveFilterParams {
 /// What happened to the inputs since construction or the last reset().
 struct HeaveFilterCounters {
   std::uint32_t range_accepted = 0;    ///< range readings fused (Ok, Reinitialized or TimeGap)
-  std::uint32_t range_rejected = 0;    ///< range readings rejected by the gate
+  std::uint32_t range_rejected = 0;    ///< range readings rejected by the gate (jumps included)
+  std::uint32_t range_jumps = 0;       ///< ... of which jumps from the previous reading (Params::range_jump_m)
   std::uint32_t range_unusable = 0;    ///< dead zone, out of range, tilt too large
   std::uint32_t vision_accepted = 0;   ///< vision distances fused
   std::uint32_t vision_rejected = 0;   ///< vision distances rejected by the gate
@@ -226,6 +238,7 @@ class HeaveFilter {
     t_last_trusted_range_ = kNaN;
     range_run_ = RejectionRun{};
     vision_run_ = RejectionRun{};
+    prev_range_m_ = std::numeric_limits<Scalar>::quiet_NaN();
     last_nis_ = Scalar(0);
     counters_ = HeaveFilterCounters{};
   }
@@ -304,7 +317,9 @@ class HeaveFilter {
   ///   Reinitialized   the Nth consecutive consistent rejection: the filter restarted on the reading,
   ///                   keeping v_rel and a_deck but resetting their variances (the vehicle really jumped)
   ///   TimeGap         no measurement for longer than max_gap_s: the filter restarted on the reading
-  ///   GateRejected    NIS above gate_nis: not fused (the filter is left predicted to t)
+  ///   GateRejected    NIS above gate_nis, or a jump from the previous reading (Params::range_jump_m;
+  ///                   neither gated nor counted toward re-initialisation): not fused, the filter is
+  ///                   left predicted to t
   ///   InDeadZone      range <= range_dead_zone_m
   ///   OutOfRange      range > range_max_m, or beyond the trusted range with range_use_beyond_trusted off
   ///   TiltTooLarge    |tilt| > range_max_tilt_rad
@@ -317,6 +332,19 @@ class HeaveFilter {
     if (cs != Status::Ok) return invalid(cs);
     const Scalar tilt = std::abs(tilt_rad);
     const bool trusted = range_m <= params_.range_trusted_max_m;
+    if (is_jump(t, range_m)) {
+      prev_range_m_ = range_m;
+      t_range_stamp_ = t;
+      ++counters_.range_rejected;
+      ++counters_.range_jumps;
+      // like a gate rejection, the filter is left predicted to t (nothing else changes)
+      if (initialized_ && !(t - t_last_meas_ > params_.max_gap_s)) {
+        const bool held = accel_fresh(t);
+        if (propagate(static_cast<Scalar>(t - t_), held ? a_vehicle_ : Scalar(0), held)) t_ = t;
+      }
+      return Status::GateRejected;
+    }
+    prev_range_m_ = range_m;
 
     const Scalar c = params_.range_tilt_model == RangeTiltModel::Boresight ? std::cos(tilt) : Scalar(1);
     Scalar sd = params_.range_sd_m;
@@ -440,6 +468,13 @@ class HeaveFilter {
     Scalar last_z = Scalar(0);
   };
 
+  /// A usable reading at t further than range_jump_m + range_jump_rate_mps * dt from the previous usable
+  /// one (stamped t_range_stamp_), when the check is on.
+  [[nodiscard]] bool is_jump(TimeS t, Scalar range_m) const noexcept {
+    if (!(params_.range_jump_m > Scalar(0)) || std::isnan(prev_range_m_) || std::isnan(t_range_stamp_)) return false;
+    const Scalar tol = params_.range_jump_m + params_.range_jump_rate_mps * static_cast<Scalar>(t - t_range_stamp_);
+    return !(std::abs(range_m - prev_range_m_) <= tol);
+  }
   Status invalid(Status s) noexcept {
     ++counters_.invalid_inputs;
     return s;
@@ -638,6 +673,7 @@ class HeaveFilter {
   TimeS t_last_trusted_range_ = kNaN;  ///< last range reading used from inside the trusted range
   RejectionRun range_run_;
   RejectionRun vision_run_;
+  Scalar prev_range_m_ = std::numeric_limits<Scalar>::quiet_NaN();  ///< last usable reading (stamp t_range_stamp_)
   Scalar last_nis_ = Scalar(0);
   HeaveFilterCounters counters_;
 };
