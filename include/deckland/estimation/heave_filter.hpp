@@ -332,19 +332,16 @@ class HeaveFilter {
     if (cs != Status::Ok) return invalid(cs);
     const Scalar tilt = std::abs(tilt_rad);
     const bool trusted = range_m <= params_.range_trusted_max_m;
-    if (is_jump(t, range_m)) {
-      prev_range_m_ = range_m;
+    const bool jump = is_jump(t, range_m);
+    prev_range_m_ = range_m;
+    if (jump) {
       t_range_stamp_ = t;
       ++counters_.range_rejected;
       ++counters_.range_jumps;
       // like a gate rejection, the filter is left predicted to t (nothing else changes)
-      if (initialized_ && !(t - t_last_meas_ > params_.max_gap_s)) {
-        const bool held = accel_fresh(t);
-        if (propagate(static_cast<Scalar>(t - t_), held ? a_vehicle_ : Scalar(0), held)) t_ = t;
-      }
+      if (initialized_ && !(t - t_last_meas_ > params_.max_gap_s)) static_cast<void>(propagate_to(t));
       return Status::GateRejected;
     }
-    prev_range_m_ = range_m;
 
     const Scalar c = params_.range_tilt_model == RangeTiltModel::Boresight ? std::cos(tilt) : Scalar(1);
     Scalar sd = params_.range_sd_m;
@@ -521,11 +518,7 @@ class HeaveFilter {
       ++counters_.reinitializations;
       return Status::TimeGap;
     }
-    const bool held = accel_fresh(t);
-    if (!propagate(static_cast<Scalar>(t - t_), held ? a_vehicle_ : Scalar(0), held)) {
-      return Status::NonFinite;  // defensive: cannot happen with bounded inputs; nothing changed
-    }
-    t_ = t;
+    if (!propagate_to(t)) return Status::NonFinite;  // defensive: cannot happen with bounded inputs; nothing changed
 
     const Scalar S = P_(kD, kD) + R;  // H = [1 0 0]: the innovation covariance is one number
     const Scalar y = z - x_(kD);
@@ -611,6 +604,15 @@ class HeaveFilter {
     Scalar p1, p2;
     phi(beta * s, p1, p2);
     return State(s * s * p2, -s * p1, std::exp(-beta * s));
+  }
+
+  /// Propagates to t (>= t_) with the held vehicle acceleration when it is fresh. False (nothing
+  /// changed) when the result would not be finite.
+  [[nodiscard]] bool propagate_to(TimeS t) noexcept {
+    const bool held = accel_fresh(t);
+    if (!propagate(static_cast<Scalar>(t - t_), held ? a_vehicle_ : Scalar(0), held)) return false;
+    t_ = t;
+    return true;
   }
 
   /// Propagates x and P by dt >= 0 with the vehicle acceleration u (ignored unless u_known).
