@@ -299,6 +299,9 @@ TEST(HeaveFilter, InvalidParamsAreNamedAndRefused) {
       {[](HeaveFilterParams<double>& q) { q.gate_nis = -1.0; }, "gate_nis"},
       {[](HeaveFilterParams<double>& q) { q.reinit_after_rejections = 0; }, "reinit_after_rejections"},
       {[](HeaveFilterParams<double>& q) { q.reinit_consistency_m = 0.0; }, "reinit_consistency_m"},
+      {[](HeaveFilterParams<double>& q) { q.reinit_consistency_rate_mps = nan_d(); }, "reinit_consistency_rate_mps"},
+      {[](HeaveFilterParams<double>& q) { q.reinit_consistency_sd = -1.0; }, "reinit_consistency_sd"},
+      {[](HeaveFilterParams<double>& q) { q.reinit_cross_source_s = 61.0; }, "reinit_cross_source_s"},
       {[](HeaveFilterParams<double>& q) { q.max_gap_s = inf_d(); }, "max_gap_s"},
       {[](HeaveFilterParams<double>& q) { q.accel_timeout_s = -1.0; }, "accel_timeout_s"},
       {[](HeaveFilterParams<double>& q) { q.accel_noise_psd = nan_d(); }, "accel_noise_psd"},
@@ -369,6 +372,80 @@ TYPED_TEST(HeaveFilterTyped, ReinitialisesAfterNConsistentRejectionsWhenTheVehic
   for (int i = 0; i < 30; ++i, ++k) EXPECT_EQ(f.update_range(k / 30.0, Scalar(0.8), Scalar(0)), Status::Ok);
   EXPECT_NEAR(static_cast<double>(f.d_m()), 0.8, 1e-3);
   EXPECT_NEAR(static_cast<double>(f.v_rel_z_mps()), 0.0, 0.02);
+}
+
+TEST(HeaveFilter, TheReinitialisationRunAllowsForTheNoiseOfFarReadings) {
+  // GIVEN a filter converged on a deck 1.0 m below
+  const auto converged = [] {
+    HeaveFilter<double> f;
+    for (int k = 0; k <= 90; ++k) EXPECT_EQ(f.update_range(k / 30.0, 1.0, 0.0), Status::Ok);
+    return f;
+  };
+  // WHEN the readings move to 2.0 m with +-6 cm of noise (the sensor's sd there is ~5 cm): consecutive
+  // ones differ by 0.12 m, more than reinit_consistency_m, less than a jump (range_jump_m + 1 m/s x dt)
+  const auto feed = [](HeaveFilter<double>& f, int readings) {
+    int reinit = 0;
+    for (int i = 0; i < readings; ++i) {
+      const Status s = f.update_range((91 + i) / 30.0, 2.0 + (i % 2 ? -0.06 : 0.06), 0.0);
+      EXPECT_TRUE(s == Status::GateRejected || s == Status::Reinitialized || s == Status::Ok) << to_string(s);
+      if (s == Status::Reinitialized) ++reinit;
+    }
+    return reinit;
+  };
+  HeaveFilter<double> f = converged();
+  const int n = f.params().reinit_after_rejections;
+  // THEN the run of N consistent rejections after the first (a jump) restarts the filter on them
+  EXPECT_EQ(feed(f, n + 1), 1);
+  EXPECT_NEAR(f.d_m(), 2.0, 0.1);
+  // while with the tolerance fixed at reinit_consistency_m (the rule before 2026-12-21) every pair
+  // restarts the run: the filter stays locked on a deck that is not there until max_gap_s (1 s) ends it
+  HeaveFilter<double> fixed = converged();
+  HeaveFilterParams<double> q = fixed.params();
+  q.reinit_consistency_rate_mps = 0.0;
+  q.reinit_consistency_sd = 0.0;
+  ASSERT_EQ(fixed.set_params(q), Status::Ok);
+  EXPECT_EQ(feed(fixed, 29), 0);
+  EXPECT_EQ(fixed.counters().reinitializations, 0u);
+  EXPECT_NEAR(fixed.d_m(), 1.0, 0.01);
+}
+
+TEST(HeaveFilter, TwoSourcesAgreeingAgainstTheEstimateRestartItAtOnce) {
+  // GIVEN a filter that saw the distance open at 1 m/s (1.0 -> 1.5 m in 0.5 s) and then nothing for
+  // 0.8 s: it dead-reckons on, ~0.8 m past where the deck stopped
+  const auto diverged = [](double cross_s) {
+    HeaveFilterParams<double> q;
+    q.reinit_cross_source_s = cross_s;
+    HeaveFilter<double> f(q);
+    int k = 0;
+    for (; k <= 90; ++k) EXPECT_EQ(f.update_range(k / 30.0, 1.0, 0.0), Status::Ok);
+    for (int i = 1; i <= 15; ++i, ++k) EXPECT_EQ(f.update_range(k / 30.0, 1.0 + i / 30.0, 0.0), Status::Ok);
+    return f;
+  };
+  const double t_vision = 106 / 30.0 + 0.8;
+  HeaveFilter<double> f = diverged(0.3);
+  ASSERT_EQ(f.predict(t_vision, 0.0), Status::Ok);
+  ASSERT_GT(f.d_m(), 2.0) << "precondition: the estimate ran on";
+  // WHEN vision measures 1.5 m (rejected by the gate) and a range reading 33 ms later agrees
+  EXPECT_EQ(f.update_vision(t_vision, 1.5, 0.03), Status::GateRejected);
+  EXPECT_EQ(f.consecutive_vision_rejections(), 1);
+  // THEN the filter restarts on the range reading at once, with no velocity (the one it had was wrong)
+  EXPECT_EQ(f.update_range(t_vision + 1 / 30.0, 1.5, 0.0), Status::Reinitialized);
+  EXPECT_NEAR(f.d_m(), 1.5, 1e-9);
+  EXPECT_EQ(f.v_rel_z_mps(), 0.0);
+  EXPECT_EQ(f.consecutive_vision_rejections(), 0);
+  EXPECT_EQ(f.consecutive_rejections(), 0);
+  EXPECT_EQ(f.counters().reinitializations, 1u);
+  EXPECT_EQ(f.update_range(t_vision + 2 / 30.0, 1.5, 0.0), Status::Ok);
+  // and with the cross-source restart off the range reading is only rejected
+  HeaveFilter<double> off = diverged(0.0);
+  ASSERT_EQ(off.update_vision(t_vision, 1.5, 0.03), Status::GateRejected);
+  EXPECT_EQ(off.update_range(t_vision + 1 / 30.0, 1.5, 0.0), Status::GateRejected);
+  EXPECT_EQ(off.counters().reinitializations, 0u);
+  // nor does a vision rejection that disagrees with the range reading (far off, on the other side)
+  HeaveFilter<double> split = diverged(0.3);
+  ASSERT_EQ(split.update_vision(t_vision, 3.6, 0.03), Status::GateRejected);
+  EXPECT_EQ(split.update_range(t_vision + 1 / 30.0, 1.5, 0.0), Status::GateRejected);
+  EXPECT_EQ(split.counters().reinitializations, 0u);
 }
 
 TEST(HeaveFilter, RecoversWhenItStartedOnASpike) {

@@ -90,8 +90,20 @@ struct HeaveFilterParams {
   // --- gating and recovery
   Scalar gate_nis = Scalar(16);                   ///< NIS threshold, chi-square 1 dof (16: 4 sd, p = 6.3e-5)
   int reinit_after_rejections = 5;                ///< consecutive consistent rejections that re-initialise (>= 1)
-  Scalar reinit_consistency_m = Scalar(0.1);      ///< m, a rejection counts toward re-initialisation only if it
-                                                  ///< is within this of the previous rejected one (else the run restarts)
+  /// m, m/s and sds: a rejection counts toward re-initialisation only if it is within
+  /// reinit_consistency_m + reinit_consistency_rate_mps * dt + reinit_consistency_sd * sqrt(R1 + R2) of the
+  /// previous rejected one of its source (dt seconds before; R1, R2 the two readings' variances), else the
+  /// run restarts. The rate and the noise allow for a deck moving under the vehicle and for the far
+  /// ultrasonic readings' own noise (sd ~5 cm at 2 m: two such readings differ by more than 0.1 m one
+  /// time in six, and a fixed 0.1 m kept a diverged filter from restarting on readings that agreed).
+  Scalar reinit_consistency_m = Scalar(0.1);
+  Scalar reinit_consistency_rate_mps = Scalar(1.0);
+  Scalar reinit_consistency_sd = Scalar(3.0);
+  /// s: a gate rejection of one source (range or vision) re-initialises at once on its reading when the
+  /// other source was rejected within this long, on the same side of the estimate and consistent with it
+  /// (the tolerance above): two independent sensors agree and the filter is wrong (it dead-reckoned a
+  /// wrong velocity through a gap). 0: off.
+  TimeS reinit_cross_source_s = 0.3;
   /// m and m/s: a range reading further than range_jump_m + range_jump_rate_mps * dt from the previous
   /// reading that reached the filter (accepted or not, dt seconds before) is a jump: GateRejected, not
   /// fused. A spike burst (wet deck, spray: uniformly random echoes) puts some readings inside the NIS
@@ -153,6 +165,10 @@ struct HeaveFilterParams {
     if (!pos(gate_nis)) return "gate_nis";
     if (reinit_after_rejections < 1) return "reinit_after_rejections";
     if (!pos(reinit_consistency_m)) return "reinit_consistency_m";
+    if (!in(reinit_consistency_rate_mps, Scalar(0), Scalar(100))) return "reinit_consistency_rate_mps";
+    if (!in(reinit_consistency_sd, Scalar(0), Scalar(100))) return "reinit_consistency_sd";
+    if (!std::isfinite(reinit_cross_source_s) || reinit_cross_source_s < 0.0 || reinit_cross_source_s > 60.0)
+      return "reinit_cross_source_s";
     if (!in(range_jump_m, Scalar(0), Scalar(100))) return "range_jump_m";
     if (!in(range_jump_rate_mps, Scalar(0), Scalar(100))) return "range_jump_rate_mps";
     if (!pos(max_gap_s) || max_gap_s > 60.0) return "max_gap_s";  // bounds the propagation loop
@@ -315,7 +331,9 @@ class HeaveFilter {
   /// Returns (nothing changed unless said):
   ///   Ok              fused (or the filter initialised on it: d = reading, v_rel = 0)
   ///   Reinitialized   the Nth consecutive consistent rejection: the filter restarted on the reading,
-  ///                   keeping v_rel and a_deck but resetting their variances (the vehicle really jumped)
+  ///                   keeping v_rel and a_deck but resetting their variances (the vehicle really jumped);
+  ///                   or a rejection the other source's recent one agrees with (reinit_cross_source_s):
+  ///                   restarted on the reading with v_rel = a_deck = 0
   ///   TimeGap         no measurement for longer than max_gap_s: the filter restarted on the reading
   ///   GateRejected    NIS above gate_nis, or a jump from the previous reading (Params::range_jump_m;
   ///                   neither gated nor counted toward re-initialisation): not fused, the filter is
@@ -463,7 +481,18 @@ class HeaveFilter {
   struct RejectionRun {
     int count = 0;
     Scalar last_z = Scalar(0);
+    Scalar last_R = Scalar(0);
+    Scalar last_y = Scalar(0);  ///< its innovation (the side of the estimate it fell on)
+    TimeS last_t = std::numeric_limits<TimeS>::quiet_NaN();
   };
+
+  /// Is a rejected reading z (variance R) at t consistent with a run's last rejected one?
+  [[nodiscard]] bool consistent(const RejectionRun& run, TimeS t, Scalar z, Scalar R) const noexcept {
+    const Scalar dt = std::isnan(run.last_t) ? Scalar(0) : static_cast<Scalar>(std::max(0.0, t - run.last_t));
+    const Scalar tol = params_.reinit_consistency_m + params_.reinit_consistency_rate_mps * dt +
+                       params_.reinit_consistency_sd * std::sqrt(R + run.last_R);
+    return std::abs(z - run.last_z) <= tol;
+  }
 
   /// A usable reading at t further than range_jump_m + range_jump_rate_mps * dt from the previous usable
   /// one (stamped t_range_stamp_), when the check is on.
@@ -531,15 +560,30 @@ class HeaveFilter {
     const Scalar nis = y * y / S;
     last_nis_ = nis;
     if (nis > params_.gate_nis) {
-      if (run.count > 0 && std::abs(z - run.last_z) > params_.reinit_consistency_m) {
+      if (run.count > 0 && !consistent(run, t, z, R)) {
         run.count = 1;
       } else {
         ++run.count;
       }
       run.last_z = z;
-      if (run.count >= params_.reinit_after_rejections) {
-        restart_on(t, z, R);
+      run.last_R = R;
+      run.last_y = y;
+      run.last_t = t;
+      // the other source's latest rejection, recent, on the same side and consistent with this one
+      RejectionRun& other = &run == &range_run_ ? vision_run_ : range_run_;
+      const bool cross = params_.reinit_cross_source_s > 0.0 && other.count > 0 && !std::isnan(other.last_t) &&
+                         t - other.last_t <= params_.reinit_cross_source_s && (other.last_y > Scalar(0)) == (y > Scalar(0)) &&
+                         consistent(other, t, z, R);
+      if (run.count >= params_.reinit_after_rejections || cross) {
+        // N rejections of one source: the distance jumped (the vehicle over a step, a new surface), the
+        // motion states stand. Two sources against the estimate: it ran away on a wrong velocity, restart.
+        if (cross) {
+          initialize(t, z, R);
+        } else {
+          restart_on(t, z, R);
+        }
         run = RejectionRun{};
+        other = RejectionRun{};
         ++counters_.reinitializations;
         return Status::Reinitialized;
       }
