@@ -2,6 +2,7 @@
 // predicts the deck's heave 1 s and 2 s ahead, in sea states 1..6.
 //
 //   deckland-deck-prediction [--seeds N] [--minutes M] [--json]
+//   deckland-deck-prediction --sway [--seeds N] [--minutes M]
 //
 // For every sea state and seed: the simulated catamaran (sim/vessel.hpp,
 // default vessel, Pierson–Moskowitz sea of the sea state's representative Hs),
@@ -13,6 +14,14 @@
 // (the std is the pad z's, about its per-seed mean, over the evaluated span).
 // Dominant period: Tp of the spectrum (2 pi / omega_p) and the mean
 // zero-upcrossing period Tz of the true pad z.
+//
+// --sway: the same for the pad's horizontal motion, as LandingController
+// follows a pad lost from view (Params::sway_prediction): the pad centre's
+// NED x and y at 30 Hz with 2 cm noise, about its mean drift (0.21 m/s; known
+// here, estimated in the controller), each into a DeckPredictor; the 1-s and
+// 2-s predictions against the truth, beside the coast the controller used
+// before (the TRUE pad velocity extrapolated for 0.6 s, then the mean drift)
+// and the mean drift alone.
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -40,12 +49,13 @@ constexpr double kGoalRatio = 0.25;     // the issue's aim: 1-s RMSE <= 25 % of 
 
 void usage(std::FILE* f) {
   std::fprintf(f,
-               "usage: deckland-deck-prediction [--seeds N] [--minutes M] [--json]\n"
+               "usage: deckland-deck-prediction [--sway] [--seeds N] [--minutes M] [--json]\n"
                "  1-s and 2-s heave prediction error of DeckPredictor on the simulated catamaran's\n"
                "  pad, sea states 1..6, 30 Hz input with 1 cm noise, first 60 s skipped.\n"
                "  --seeds N     seeds per sea state, 1..1000 (default 5)\n"
                "  --minutes M   simulated minutes per seed, 2..600 (default 10)\n"
-               "  --json        print JSON instead of the table\n");
+               "  --sway        the pad's horizontal motion instead (x, y about the drift, 2 cm noise)\n"
+               "  --json        print JSON instead of the table (heave only)\n");
 }
 
 struct Row {
@@ -64,6 +74,23 @@ struct Row {
   long evals = 0;
 };
 
+/// The simulated catamaran of one sea state and seed (the default vessel in a Pierson-Moskowitz sea of
+/// the sea state's representative Hs) and the generator of its measurement noise.
+struct SeededVessel {
+  sim::Rng master;
+  sim::VesselMotion vessel;
+  sim::Rng noise;
+  SeededVessel(int sea_state, long seed)
+      : master(static_cast<std::uint64_t>(1000 * sea_state + seed)),
+        vessel(params(sea_state), master.split(0)),
+        noise(master.split(1)) {}
+  static sim::VesselParams params(int sea_state) {
+    sim::VesselParams vp;
+    vp.waves = sim::WaveParams::from_sea_state(sea_state);
+    return vp;
+  }
+};
+
 Row run_sea_state(int sea_state, long seeds, long minutes) {
   Row row;
   row.sea_state = sea_state;
@@ -73,11 +100,9 @@ Row run_sea_state(int sea_state, long seeds, long minutes) {
   double se1 = 0, se2 = 0, sp1 = 0, sp2 = 0, var_sum = 0, own_sum = 0;
   double tz_sum = 0;
   for (long seed = 1; seed <= seeds; ++seed) {
-    const sim::Rng master(static_cast<std::uint64_t>(1000 * sea_state + seed));
-    sim::VesselParams vp;
-    vp.waves = sim::WaveParams::from_sea_state(sea_state);
-    const sim::VesselMotion vessel(vp, master.split(0));
-    sim::Rng noise = master.split(1);
+    SeededVessel sv(sea_state, seed);
+    const sim::VesselMotion& vessel = sv.vessel;
+    sim::Rng& noise = sv.noise;
     row.tp_s = 2.0 * 3.14159265358979323846 / vessel.waves().peak_frequency_radps();
     for (long k = 0; k < n_in; ++k) {
       truth[static_cast<std::size_t>(k)] = vessel.state(static_cast<double>(k) / kRateHz).world_T_platform.translation().z();
@@ -140,18 +165,82 @@ Row run_sea_state(int sea_state, long seeds, long minutes) {
   return row;
 }
 
+struct SwayRow {
+  int sea_state = 0;
+  double std_m = 0.0;                  // sway std about the mean drift, x and y pooled
+  double ar_m[2] = {0, 0};             // RMSE at 1 s, 2 s: the AR predictors
+  double coast_m[2] = {0, 0};          // true velocity for 0.6 s, then the mean drift
+  double drift_m[2] = {0, 0};          // the mean drift alone
+};
+
+SwayRow run_sway(int sea_state, long seeds, long minutes) {
+  constexpr double kSwayNoise_m = 0.02, kTrackHorizon_s = 0.6;
+  SwayRow row;
+  row.sea_state = sea_state;
+  const long n_in = static_cast<long>(static_cast<double>(minutes) * 60.0 * kRateHz);
+  std::vector<sim::VesselState> truth(static_cast<std::size_t>(n_in));
+  double se_ar[2] = {0, 0}, se_coast[2] = {0, 0}, se_drift[2] = {0, 0}, var = 0;
+  long n = 0;
+  for (long seed = 1; seed <= seeds; ++seed) {
+    SeededVessel sv(sea_state, seed);
+    const sim::VesselMotion& vessel = sv.vessel;
+    sim::Rng& noise = sv.noise;
+    for (long k = 0; k < n_in; ++k) truth[static_cast<std::size_t>(k)] = vessel.state(static_cast<double>(k) / kRateHz);
+    const auto xy = [&](long k) -> Vec2<double> {
+      return truth[static_cast<std::size_t>(k)].world_T_platform.translation().head<2>();
+    };
+    const double span_s = static_cast<double>(n_in - 1) / kRateHz;
+    const Vec2<double> v_mean = (xy(n_in - 1) - xy(0)) / span_s;  // the mean drift over the record
+    DeckPredictor<double> pred[2];
+    const long k_first = static_cast<long>(kWarmup_s * kRateHz);
+    for (long k = 0; k <= n_in - 1 - kAhead2; ++k) {
+      const double t = static_cast<double>(k) / kRateHz;
+      for (int a = 0; a < 2; ++a) static_cast<void>(pred[a].push(t, xy(k)(a) - v_mean(a) * t + noise.normal(0.0, kSwayNoise_m)));
+      if (k < k_first || k % kPerEval != 0) continue;
+      const Vec2<double> v_now = truth[static_cast<std::size_t>(k)].v_pad_world_mps.head<2>();
+      for (int a = 0; a < 2; ++a) {
+        const double q = xy(k)(a) - xy(0)(a) - v_mean(a) * t;
+        var += q * q;
+        for (int h = 0; h < 2; ++h) {
+          const double ahead_s = h == 0 ? 1.0 : 2.0;
+          const double actual = xy(k + (h == 0 ? kAhead1 : kAhead2))(a);
+          double z = 0, vz = 0;
+          static_cast<void>(pred[a].predict(t + ahead_s, z, vz));
+          const double ar = z + v_mean(a) * (t + ahead_s);
+          const double coast = xy(k)(a) + v_now(a) * kTrackHorizon_s + v_mean(a) * (ahead_s - kTrackHorizon_s);
+          const double drift = xy(k)(a) + v_mean(a) * ahead_s;
+          se_ar[h] += (ar - actual) * (ar - actual);
+          se_coast[h] += (coast - actual) * (coast - actual);
+          se_drift[h] += (drift - actual) * (drift - actual);
+        }
+      }
+      n += 2;
+    }
+  }
+  // the std about the per-record mean is close to this RMS about the drift line (the mean offset is small)
+  row.std_m = std::sqrt(var / static_cast<double>(n));
+  for (int h = 0; h < 2; ++h) {
+    row.ar_m[h] = std::sqrt(se_ar[h] / static_cast<double>(n));
+    row.coast_m[h] = std::sqrt(se_coast[h] / static_cast<double>(n));
+    row.drift_m[h] = std::sqrt(se_drift[h] / static_cast<double>(n));
+  }
+  return row;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   long seeds = 5;
   long minutes = 10;
-  bool json = false;
+  bool json = false, sway = false;
   for (int i = 1; i < argc; ++i) {
     const char* a = argv[i];
     const char* v = i + 1 < argc ? argv[i + 1] : nullptr;
     if (std::strcmp(a, "--help") == 0 || std::strcmp(a, "-h") == 0) {
       usage(stdout);
       return 0;
+    } else if (std::strcmp(a, "--sway") == 0) {
+      sway = true;
     } else if (std::strcmp(a, "--json") == 0) {
       json = true;
     } else if (std::strcmp(a, "--seeds") == 0) {
@@ -172,6 +261,21 @@ int main(int argc, char** argv) {
     }
   }
 
+  if (sway) {
+    std::printf("pad sway prediction (two DeckPredictor AR(%d), 10 Hz grid): pad NED x, y at %g Hz, 2 cm noise,\n"
+                "about the mean drift; %ld seed(s) x %ld min per sea state, first %g s skipped; RMSE (m), x and y pooled\n",
+                DeckPredictor<double>::Order, kRateHz, seeds, minutes, kWarmup_s);
+    std::printf("%-3s %8s | %8s %8s %8s | %8s %8s %8s\n", "SS", "std(m)", "AR 1s", "coast 1s", "drift 1s", "AR 2s",
+                "coast 2s", "drift 2s");
+    for (int ss = 1; ss <= sim::kMaxSeaState; ++ss) {
+      const SwayRow r = run_sway(ss, seeds, minutes);
+      std::printf("%-3d %8.4f | %8.4f %8.4f %8.4f | %8.4f %8.4f %8.4f\n", r.sea_state, r.std_m, r.ar_m[0], r.coast_m[0],
+                  r.drift_m[0], r.ar_m[1], r.coast_m[1], r.drift_m[1]);
+    }
+    std::printf("coast: the true pad velocity extrapolated 0.6 s, then the mean drift (the controller without\n"
+                "sway_prediction, with a perfect track); drift: the mean drift alone\n");
+    return 0;
+  }
   std::vector<Row> rows;
   for (int ss = 1; ss <= sim::kMaxSeaState; ++ss) rows.push_back(run_sea_state(ss, seeds, minutes));
 

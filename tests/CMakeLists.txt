@@ -100,3 +100,7 @@ if(TARGET deckland-sim)
   set_tests_properties(deckland_sim_same_seed_same_csv deckland_sim_bad_flag_exits_2 deckland_sim_default_landing_with_plot
     PROPERTIES LABELS "example")
 endif()
+if(TARGET deckland-deck-prediction)
+  add_test(NAME deckland_deck_prediction_sway COMMAND deckland-deck-prediction --sway --seeds 1 --minutes 2)
+  set_tests_properties(deckland_deck_prediction_sway PROPERTIES PASS_REGULAR_EXPRESSION "\n4 +[0-9.]+ [|]" LABELS "example")
+endif()

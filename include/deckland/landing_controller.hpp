@@ -87,6 +87,8 @@ struct LandingTelemetry {
   TimeS last_pad_measurement_t = std::numeric_limits<double>::quiet_NaN();  ///< its exposure time
   bool heave_healthy = false;
   bool predictor_healthy = false;
+  bool sway_predictor_healthy = false;  ///< both horizontal pad predictors (Params::sway_prediction)
+  bool sway_coasting = false;           ///< the pad position is (partly) the sway prediction this tick
   int compensation_phase = 0;  ///< 0 approach, 1 hold (timing the touchdown), 2 final descent, 3 back off (off-centre)
   bool blind_hold = false;     ///< the approach or hold paused, no height measured (Params::blind_hold_after_s)
   bool contact_reported = false;  ///< the land detector's (fresh) contact flag, as reported
@@ -116,6 +118,8 @@ class LandingController {
   /// real input over the last step (a state pushed just before step(), a
   /// 250 Hz state stream between 50 Hz steps) and far less than any harm.
   static constexpr double kMaxFutureStampS = 0.5;
+  /// s: a coasting pad position moves from the track's extrapolation to the sway prediction over this long.
+  static constexpr double kSwayBlendS = 0.4;
 
   LandingController(const Layout& layout, const Params& params = Params()) noexcept
       : p_(params),
@@ -123,6 +127,7 @@ class LandingController {
         pad_(params.pad_tracker),
         heave_(params.heave),
         deck_(params.deck_predictor),
+        sway_{DeckPredictor<Scalar>(sway_params(params)), DeckPredictor<Scalar>(sway_params(params))},
         pi_(params.pi),
         comp_(params.compensation),
         search_(params.search),
@@ -150,6 +155,10 @@ class LandingController {
     pad_.reset();
     heave_.reset();
     deck_.reset();
+    sway_[0].reset();
+    sway_[1].reset();
+    sway_mean_ok_ = false;
+    t_sway_fed_ = kNaN;
     pi_.reset();
     search_.stop();
     events_.clear();
@@ -566,6 +575,50 @@ class LandingController {
     t_v_mean_ = t;
   }
 
+  // The sway predictors run with the deck predictor's settings, but a vision gap of up to 5 s does not
+  // restart their history (it is bridged by interpolation when the pad is seen again): they are needed
+  // most after dropouts, and a restart would cost them warmup_s of continuous input again.
+  static DeckPredictorParams<Scalar> sway_params(const Params& p) noexcept {
+    DeckPredictorParams<Scalar> q = p.deck_predictor;
+    q.max_gap_s = std::max(q.max_gap_s, std::min(5.0, 1e4 * q.sample_period_s));
+    return q;
+  }
+
+  // The pad's horizontal wave motion into the sway predictors: at each new track update, the track's
+  // position about a mean that moves with the mean velocity (pad_v_mean_) and is pulled toward the
+  // track with pad_mean_velocity_tau_s, so a drift or a transit leaves no ramp in what the AR models see.
+  void feed_sway(TimeS t_update) noexcept {
+    if (!p_.sway_prediction || !(t_update > t_sway_fed_ || std::isnan(t_sway_fed_))) return;
+    const Vec2<Scalar> p = pad_.position_at(t_update);
+    if (!p.allFinite()) return;
+    const Vec2<Scalar> v = v_mean_ok_ ? pad_v_mean_ : Vec2<Scalar>::Zero();
+    const Scalar dt = std::isnan(t_sway_fed_) ? Scalar(0) : Scalar(t_update - t_sway_fed_);
+    if (!sway_mean_ok_ || !(dt <= p_.pad_mean_velocity_tau_s)) {
+      sway_mean_ = p;
+    } else {
+      const Vec2<Scalar> ahead = sway_mean_ + dt * v;
+      sway_mean_ = ahead + std::min(dt / p_.pad_mean_velocity_tau_s, Scalar(1)) * (p - ahead);
+    }
+    sway_mean_ok_ = sway_mean_.allFinite();
+    if (!sway_mean_ok_) return;
+    t_sway_fed_ = t_update;
+    for (int a = 0; a < 2; ++a) static_cast<void>(sway_[a].push(t_update, p(a) - sway_mean_(a)));
+  }
+
+  // The pad's horizontal position and velocity at t from the sway predictors: false when they are not
+  // healthy or cannot reach t (the horizon).
+  bool predict_sway(TimeS t, Vec2<Scalar>& xy, Vec2<Scalar>& v_xy) const noexcept {
+    if (!p_.sway_prediction || !sway_mean_ok_ || !sway_[0].healthy() || !sway_[1].healthy()) return false;
+    const Vec2<Scalar> v = v_mean_ok_ ? pad_v_mean_ : Vec2<Scalar>::Zero();
+    for (int a = 0; a < 2; ++a) {
+      Scalar q, vq;
+      if (sway_[a].predict(t, q, vq) != Status::Ok || !std::isfinite(q) || !std::isfinite(vq)) return false;
+      xy(a) = sway_mean_(a) + Scalar(t - t_sway_fed_) * v(a) + q;
+      v_xy(a) = v(a) + vq;
+    }
+    return xy.allFinite() && v_xy.allFinite();
+  }
+
   // The vehicle's vertical acceleration for the heave filter; NaN ("not available") when unused,
   // non-finite, or beyond the filter's physical bound (a corrupt sample the filter would refuse).
   Scalar vertical_accel(const State& s) const noexcept {
@@ -623,6 +676,7 @@ class LandingController {
       deck_z_ = rel_vz_ = deck_vz_ = height_ = kNaN;
     }
     // the pad horizontally
+    tel_.sway_coasting = false;
     const Vec2<Scalar> p_xy = now_.p_world_m.template head<2>();
     if (have_meas_) {
       // the Singer track up to max_pad_extrapolation_s, then its mean velocity up to max_pad_follow_s
@@ -632,10 +686,21 @@ class LandingController {
       const Scalar sd_v = std::sqrt(std::max(pad_.covariance()(2, 2), pad_.covariance()(3, 3)));
       const Vec2<Scalar> v_track = pad_.velocity_at(t_pred);
       if (t <= t_pred && sd_v < p_.feedforward_max_velocity_sd_mps) update_pad_mean_velocity(t, v_track);
+      feed_sway(t_last);
       const bool coasting = p_.velocity_feedforward && v_mean_ok_ && t > t_pred;
+      Vec2<Scalar> sway_xy, sway_v;
+      Scalar w_sway = Scalar(0);  // the weight of the sway prediction in the coast
       if (p_.latency_compensation) {
         pad_xy_ = pad_.position_at(t_pred);
         if (coasting) pad_xy_ += Scalar(t_follow - t_pred) * pad_v_mean_;
+        // past max_pad_extrapolation_s the wave model of the pad's sway takes over the coast (blended in over
+        // kSwayBlendS): at sea state 4 its 1-s prediction is 0.16 m off, the track's coast 0.24 m, at 2 s 0.23 m
+        // against 0.53 m (deckland-deck-prediction --sway)
+        if (coasting && predict_sway(t_follow, sway_xy, sway_v)) {
+          w_sway = std::clamp(Scalar(t - t_pred) / Scalar(kSwayBlendS), Scalar(0), Scalar(1));
+          tel_.sway_coasting = true;
+          pad_xy_ += w_sway * (sway_xy - pad_xy_);
+        }
         pad_yaw_ = pad_.yaw_at(t_pred);
       } else {
         // the paper: the latest measured error, as measured, applied to the present position
@@ -644,7 +709,7 @@ class LandingController {
       }
       const bool v_known = sd_v < p_.feedforward_max_velocity_sd_mps && t - t_last <= double(p_.max_pad_follow_s);
       const bool ff = p_.velocity_feedforward && v_known;
-      pad_v_ = !ff ? Vec2<Scalar>::Zero() : coasting ? pad_v_mean_ : v_track;
+      pad_v_ = !ff ? Vec2<Scalar>::Zero() : coasting ? Vec2<Scalar>(pad_v_mean_ + w_sway * (sway_v - pad_v_mean_)) : v_track;
       pad_a_ = ff && !coasting ? pad_.acceleration_at(t_pred) : Vec2<Scalar>::Zero();
       e_xy_ = pad_xy_ - p_xy;
     } else {
@@ -666,6 +731,7 @@ class LandingController {
     tel_.horizontal_error_m = have_meas_ ? e_xy_.norm() : kNaN;
     tel_.tags_used = tags_used_;
     tel_.predictor_healthy = deck_.healthy();
+    tel_.sway_predictor_healthy = sway_[0].healthy() && sway_[1].healthy();
     tel_.compensation_phase = comp_phase_;
     tel_.blind_hold = false;  // compensation_z() sets it
   }
@@ -1105,6 +1171,7 @@ class LandingController {
   HeaveFilter<Scalar> heave_;
   HeaveFilter<Scalar> heave_now_;
   DeckPredictor<Scalar> deck_;
+  DeckPredictor<Scalar> sway_[2];  ///< the pad's NED x and y about its moving mean (Params::sway_prediction)
   PiTracker<Scalar> pi_;
   HeaveCompensator<Scalar> comp_;
   CircleSearch<Scalar> search_;
@@ -1124,6 +1191,9 @@ class LandingController {
   Vec2<Scalar> pad_v_mean_ = Vec2<Scalar>::Zero();  ///< the track's velocity low-passed (Params::pad_mean_velocity_tau_s)
   bool v_mean_ok_ = false;
   TimeS t_v_mean_ = std::numeric_limits<double>::quiet_NaN(), t_v_mean0_ = 0;
+  Vec2<Scalar> sway_mean_ = Vec2<Scalar>::Zero();  ///< the pad's moving mean position at t_sway_fed_ (feed_sway)
+  bool sway_mean_ok_ = false;
+  TimeS t_sway_fed_ = std::numeric_limits<double>::quiet_NaN();
   Vec2<Scalar> hold_xy_ = Vec2<Scalar>::Zero();
   Vec2<Scalar> search_fix0_ = Vec2<Scalar>::Zero();
   Setpoint<Scalar> last_sp_;

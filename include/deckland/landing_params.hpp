@@ -114,6 +114,12 @@ struct LandingParams {
   /// sensor's reach), the deck's height and speed come from the deck predictor once it is healthy,
   /// not from the filter, whose deck model knows nothing of the waves.
   bool predictor_fills_range_gaps = true;
+  /// With latency_compensation and velocity_feedforward: a pad lost from view for longer than
+  /// max_pad_extrapolation_s is followed on a wave model of its horizontal motion (two AR predictors
+  /// with deck_predictor's settings, on the track's position about its mean-velocity drift) once they
+  /// are healthy, instead of on the mean velocity alone: the pad sways and surges by decimetres within
+  /// a second in sea state 3-4, and a vehicle held over its mean position meets the deck off the pad.
+  bool sway_prediction = true;
   bool gate_pad_measurements = true;  ///< reject pad positions inconsistent with the track (false detections)
   bool use_vehicle_acceleration = true;  ///< feed the autopilot's vertical acceleration to the heave filter
   /// Move the search circles with the vessel's GNSS fix (a drifting vessel
@@ -294,6 +300,7 @@ struct LandingParams {
     p.latency_compensation = false;
     p.velocity_feedforward = false;
     p.deck_prediction = false;
+    p.sway_prediction = false;
     p.gate_pad_measurements = false;
     p.use_vehicle_acceleration = false;
     p.search_follows_vessel = false;
@@ -310,6 +317,9 @@ struct LandingParams {
     p.heave.deck_accel_sd_mps2 = Scalar(2.0);   // PSD 2 sd^2 tau = 0.4 m^2/s^3
     p.heave.range_use_beyond_trusted = false;
     p.heave.range_jump_m = Scalar(0);           // every reading goes to the gate
+    p.heave.reinit_consistency_rate_mps = Scalar(0);  // a fixed consistency tolerance, no cross-source restart
+    p.heave.reinit_consistency_sd = Scalar(0);
+    p.heave.reinit_cross_source_s = 0.0;
     p.fsm.compensation_height_m = 0.65;         // the ultrasonic (0.1 m above the gear) trusted under 0.75 m
     p.fsm.tracking_height_m = 0.55;
     p.fsm.touchdown_height_m = 0.05;            // "very low" thresholds: the motors cut 5 cm above the pad

@@ -101,14 +101,20 @@ struct DeckMotion {
   double heave_phase_rad = 0.0;
   double yaw0_rad = 0.0;
   double yaw_rate_radps = 0.0;
+  double sway_amp_m = 0.0;  ///< horizontal wave motion: this along NED x, 0.6 of it along y (phase +1 rad)
+  double sway_period_s = 6.0;
 
   [[nodiscard]] Vec3<double> position(double t) const {
-    const double w = 2.0 * kPi<double> / heave_period_s;
-    return p0_ned + Vec3<double>(v_xy_mps.x() * t, v_xy_mps.y() * t, heave_amp_m * std::sin(w * t + heave_phase_rad));
+    const double w = 2.0 * kPi<double> / heave_period_s, ws = 2.0 * kPi<double> / sway_period_s;
+    return p0_ned + Vec3<double>(v_xy_mps.x() * t + sway_amp_m * std::sin(ws * t),
+                                 v_xy_mps.y() * t + 0.6 * sway_amp_m * std::sin(ws * t + 1.0),
+                                 heave_amp_m * std::sin(w * t + heave_phase_rad));
   }
   [[nodiscard]] Vec3<double> velocity(double t) const {
-    const double w = 2.0 * kPi<double> / heave_period_s;
-    return Vec3<double>(v_xy_mps.x(), v_xy_mps.y(), heave_amp_m * w * std::cos(w * t + heave_phase_rad));
+    const double w = 2.0 * kPi<double> / heave_period_s, ws = 2.0 * kPi<double> / sway_period_s;
+    return Vec3<double>(v_xy_mps.x() + sway_amp_m * ws * std::cos(ws * t),
+                        v_xy_mps.y() + 0.6 * sway_amp_m * ws * std::cos(ws * t + 1.0),
+                        heave_amp_m * w * std::cos(w * t + heave_phase_rad));
   }
   [[nodiscard]] double yaw(double t) const { return wrap_angle(yaw0_rad + yaw_rate_radps * t); }
   [[nodiscard]] Transform3<double> world_T_platform(double t) const {
@@ -890,6 +896,50 @@ TEST(LandingControllerScenario, VisionOlderThanOneSecondHoversThenTrackingResume
   expect_events_match(h);
   EXPECT_EQ(h.bad_setpoints, 0);
   EXPECT_EQ(h.c.retries(), 0);
+}
+
+TEST(LandingControllerScenario, APadLostFromViewIsFollowedOnItsSway) {
+  // GIVEN a pad drifting at 5 cm/s and swaying 0.3 m (6 s period), tracked for 30 s by a vehicle
+  // held still 6 m above it
+  const auto coast_error = [](bool sway_prediction, bool& sway_used) {
+    Params params;
+    params.sway_prediction = sway_prediction;
+    Host h = host_above_pad(1.5, 0.5, 6.0, 16, params);
+    h.deck.v_xy_mps = Vec2<double>(0.0, 0.05);
+    h.deck.sway_amp_m = 0.3;
+    EXPECT_TRUE(h.run_until_state(LandingState::Tracking, 15.0)) << events_string(h.c);
+    h.follow = false;
+    h.run(30.0);
+    EXPECT_EQ(h.c.state(), LandingState::Tracking);
+    EXPECT_EQ(h.c.telemetry().sway_predictor_healthy, sway_prediction);
+    // WHEN the camera stops delivering frames for 2.5 s
+    h.camera_on = false;
+    const double t_off = h.t();
+    double worst = 0.0;
+    sway_used = false;
+    while (h.t() < t_off + 2.5) {
+      h.run(0.02);
+      const double age = h.t() - h.t_vision;
+      if (age < 1.0) continue;  // past max_pad_extrapolation_s and the blend
+      const Vec2<double> truth = h.deck.position(h.t()).head<2>();
+      const Vec2<double> est = h.c.telemetry().pad_xy_m;
+      EXPECT_TRUE(est.allFinite());
+      worst = std::max(worst, (est - truth).norm());
+      sway_used = sway_used || h.c.telemetry().sway_coasting;
+    }
+    EXPECT_EQ(h.bad_setpoints, 0);
+    return worst;
+  };
+  bool used_on = false, used_off = true;
+  const double on = coast_error(true, used_on);
+  const double off = coast_error(false, used_off);
+  std::printf("  coasting pad error 1-2.5 s after the last frame: sway model %.3f m, mean velocity %.3f m\n", on, off);
+  // THEN the wave model of the sway keeps the coasting pad estimate within 0.1 m of the pad from 1 s to
+  // 2.5 s after the last frame, where the mean velocity alone (sway_prediction off) is off by more than twice that
+  EXPECT_TRUE(used_on);
+  EXPECT_FALSE(used_off);
+  EXPECT_LT(on, 0.1) << "off: " << off;
+  EXPECT_GT(off, 2.0 * on) << "on: " << on;
 }
 
 TEST(LandingControllerScenario, HoveringTooLongGoesToSearching) {
