@@ -120,6 +120,13 @@ class LandingController {
   static constexpr double kMaxFutureStampS = 0.5;
   /// s: a coasting pad position moves from the track's extrapolation to the sway prediction over this long.
   static constexpr double kSwayBlendS = 0.4;
+  /// A predicted sway is held within this many of the sway's own sds (plus 5 cm) of its mean.
+  static constexpr double kSwayMaxSd = 3.0;
+  /// m and s: a track update more than kSwayGateM from the sway models' prediction, at most
+  /// kSwayGateMaxGapS after the previous update, is not fed to them (at most kSwayMaxSkips in a row).
+  static constexpr double kSwayGateM = 0.3;
+  static constexpr double kSwayGateMaxGapS = 0.3;
+  static constexpr int kSwayMaxSkips = 3;
 
   LandingController(const Layout& layout, const Params& params = Params()) noexcept
       : p_(params),
@@ -158,6 +165,7 @@ class LandingController {
     sway_[0].reset();
     sway_[1].reset();
     sway_mean_ok_ = false;
+    sway_skips_ = 0;
     t_sway_fed_ = kNaN;
     pi_.reset();
     search_.stop();
@@ -601,7 +609,22 @@ class LandingController {
     }
     sway_mean_ok_ = sway_mean_.allFinite();
     if (!sway_mean_ok_) return;
+    // a track update that jumps from the models' own short prediction (a false detection the track took:
+    // no sea moves a pad 0.3 m in a frame or two) is kept out of their history, up to kSwayMaxSkips in a row
+    const bool consecutive = !std::isnan(t_sway_fed_) && t_update - t_sway_fed_ <= kSwayGateMaxGapS;
+    bool jump = false;
+    for (int a = 0; a < 2 && consecutive && sway_skips_ < kSwayMaxSkips; ++a) {
+      Scalar q, vq;
+      if (sway_[a].healthy() && sway_[a].predict(t_update, q, vq) == Status::Ok &&
+          !(std::abs(p(a) - sway_mean_(a) - q) <= Scalar(kSwayGateM)))
+        jump = true;
+    }
     t_sway_fed_ = t_update;
+    if (jump) {
+      ++sway_skips_;
+      return;
+    }
+    sway_skips_ = 0;
     for (int a = 0; a < 2; ++a) static_cast<void>(sway_[a].push(t_update, p(a) - sway_mean_(a)));
   }
 
@@ -613,6 +636,14 @@ class LandingController {
     for (int a = 0; a < 2; ++a) {
       Scalar q, vq;
       if (sway_[a].predict(t, q, vq) != Status::Ok || !std::isfinite(q) || !std::isfinite(vq)) return false;
+      // no sway larger than the model has seen: a false detection the track accepted leaves a spike in
+      // its history that the AR iteration can ring into metres (the faults campaign's seed 1031)
+      const Scalar bound = Scalar(kSwayMaxSd) * sway_[a].heave_sd_m() + Scalar(0.05);
+      const Scalar dev = q - sway_[a].mean_m();
+      if (std::abs(dev) > bound) {
+        q = sway_[a].mean_m() + std::copysign(bound, dev);
+        vq = Scalar(0);
+      }
       xy(a) = sway_mean_(a) + Scalar(t - t_sway_fed_) * v(a) + q;
       v_xy(a) = v(a) + vq;
     }
@@ -1193,6 +1224,7 @@ class LandingController {
   TimeS t_v_mean_ = std::numeric_limits<double>::quiet_NaN(), t_v_mean0_ = 0;
   Vec2<Scalar> sway_mean_ = Vec2<Scalar>::Zero();  ///< the pad's moving mean position at t_sway_fed_ (feed_sway)
   bool sway_mean_ok_ = false;
+  int sway_skips_ = 0;  ///< consecutive track updates kept out of the sway models (feed_sway)
   TimeS t_sway_fed_ = std::numeric_limits<double>::quiet_NaN();
   Vec2<Scalar> hold_xy_ = Vec2<Scalar>::Zero();
   Vec2<Scalar> search_fix0_ = Vec2<Scalar>::Zero();
