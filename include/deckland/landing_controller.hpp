@@ -719,8 +719,8 @@ class LandingController {
       if (t <= t_pred && sd_v < p_.feedforward_max_velocity_sd_mps) update_pad_mean_velocity(t, v_track);
       feed_sway(t_last);
       const bool coasting = p_.velocity_feedforward && v_mean_ok_ && t > t_pred;
-      Vec2<Scalar> sway_xy, sway_v;
-      Scalar w_sway = Scalar(0);  // the weight of the sway prediction in the coast
+      Vec2<Scalar> sway_xy = Vec2<Scalar>::Zero(), sway_v = Vec2<Scalar>::Zero();
+      Scalar w_sway = Scalar(0);  // the weight of the sway prediction in the coast (0: sway_xy, sway_v unused)
       if (p_.latency_compensation) {
         pad_xy_ = pad_.position_at(t_pred);
         if (coasting) pad_xy_ += Scalar(t_follow - t_pred) * pad_v_mean_;
@@ -740,7 +740,10 @@ class LandingController {
       }
       const bool v_known = sd_v < p_.feedforward_max_velocity_sd_mps && t - t_last <= double(p_.max_pad_follow_s);
       const bool ff = p_.velocity_feedforward && v_known;
-      pad_v_ = !ff ? Vec2<Scalar>::Zero() : coasting ? Vec2<Scalar>(pad_v_mean_ + w_sway * (sway_v - pad_v_mean_)) : v_track;
+      pad_v_ = !ff                    ? Vec2<Scalar>::Zero()
+               : !coasting            ? v_track
+               : w_sway > Scalar(0)   ? Vec2<Scalar>(pad_v_mean_ + w_sway * (sway_v - pad_v_mean_))
+                                      : pad_v_mean_;
       pad_a_ = ff && !coasting ? pad_.acceleration_at(t_pred) : Vec2<Scalar>::Zero();
       e_xy_ = pad_xy_ - p_xy;
     } else {
