@@ -30,6 +30,7 @@
 #include <vector>
 
 #include "deckland/estimation/deck_predictor.hpp"
+#include "deckland/landing_params.hpp"
 #include "cli.hpp"
 #include "deckland/sim/random.hpp"
 #include "deckland/sim/sea_state.hpp"
@@ -174,7 +175,9 @@ struct SwayRow {
 };
 
 SwayRow run_sway(int sea_state, long seeds, long minutes) {
-  constexpr double kSwayNoise_m = 0.02, kTrackHorizon_s = 0.6;
+  constexpr double kSwayNoise_m = 0.02;
+  // the controller's own track horizon before it coasts (LandingParams::max_pad_extrapolation_s)
+  const double track_horizon_s = static_cast<double>(LandingParams<double>{}.max_pad_extrapolation_s);
   SwayRow row;
   row.sea_state = sea_state;
   const long n_in = static_cast<long>(static_cast<double>(minutes) * 60.0 * kRateHz);
@@ -207,7 +210,7 @@ SwayRow run_sway(int sea_state, long seeds, long minutes) {
           double z = 0, vz = 0;
           static_cast<void>(pred[a].predict(t + ahead_s, z, vz));
           const double ar = z + v_mean(a) * (t + ahead_s);
-          const double coast = xy(k)(a) + v_now(a) * kTrackHorizon_s + v_mean(a) * (ahead_s - kTrackHorizon_s);
+          const double coast = xy(k)(a) + v_now(a) * track_horizon_s + v_mean(a) * (ahead_s - track_horizon_s);
           const double drift = xy(k)(a) + v_mean(a) * ahead_s;
           se_ar[h] += (ar - actual) * (ar - actual);
           se_coast[h] += (coast - actual) * (coast - actual);

@@ -583,6 +583,9 @@ class LandingController {
     t_v_mean_ = t;
   }
 
+  // The pad's mean horizontal velocity (zero until there is one): the drift the sway is taken about.
+  Vec2<Scalar> mean_pad_velocity() const noexcept { return v_mean_ok_ ? pad_v_mean_ : Vec2<Scalar>::Zero(); }
+
   // The sway predictors run with the deck predictor's settings, but a vision gap of up to 5 s does not
   // restart their history (it is bridged by interpolation when the pad is seen again): they are needed
   // most after dropouts, and a restart would cost them warmup_s of continuous input again.
@@ -599,7 +602,7 @@ class LandingController {
     if (!p_.sway_prediction || !(t_update > t_sway_fed_ || std::isnan(t_sway_fed_))) return;
     const Vec2<Scalar> p = pad_.position_at(t_update);
     if (!p.allFinite()) return;
-    const Vec2<Scalar> v = v_mean_ok_ ? pad_v_mean_ : Vec2<Scalar>::Zero();
+    const Vec2<Scalar> v = mean_pad_velocity();
     const Scalar dt = std::isnan(t_sway_fed_) ? Scalar(0) : Scalar(t_update - t_sway_fed_);
     if (!sway_mean_ok_ || !(dt <= p_.pad_mean_velocity_tau_s)) {
       sway_mean_ = p;
@@ -632,7 +635,7 @@ class LandingController {
   // healthy or cannot reach t (the horizon).
   bool predict_sway(TimeS t, Vec2<Scalar>& xy, Vec2<Scalar>& v_xy) const noexcept {
     if (!p_.sway_prediction || !sway_mean_ok_ || !sway_[0].healthy() || !sway_[1].healthy()) return false;
-    const Vec2<Scalar> v = v_mean_ok_ ? pad_v_mean_ : Vec2<Scalar>::Zero();
+    const Vec2<Scalar> v = mean_pad_velocity();
     for (int a = 0; a < 2; ++a) {
       Scalar q, vq;
       if (sway_[a].predict(t, q, vq) != Status::Ok || !std::isfinite(q) || !std::isfinite(vq)) return false;

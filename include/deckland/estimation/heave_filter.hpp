@@ -571,7 +571,7 @@ class HeaveFilter {
       run.last_t = t;
       // the other source's latest rejection, recent, on the same side and consistent with this one
       RejectionRun& other = &run == &range_run_ ? vision_run_ : range_run_;
-      const bool cross = params_.reinit_cross_source_s > 0.0 && other.count > 0 && !std::isnan(other.last_t) &&
+      const bool cross = params_.reinit_cross_source_s > 0.0 && other.count > 0 &&  // count > 0: last_t is set
                          t - other.last_t <= params_.reinit_cross_source_s && (other.last_y > Scalar(0)) == (y > Scalar(0)) &&
                          consistent(other, t, z, R);
       if (run.count >= params_.reinit_after_rejections || cross) {
