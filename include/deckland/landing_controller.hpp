@@ -91,6 +91,7 @@ struct LandingTelemetry {
   bool sway_coasting = false;           ///< the pad position is (partly) the sway prediction this tick
   int compensation_phase = 0;  ///< 0 approach, 1 hold (timing the touchdown), 2 final descent, 3 back off (off-centre)
   bool blind_hold = false;     ///< the approach or hold paused, no height measured (Params::blind_hold_after_s)
+  bool off_pad_climb = false;  ///< off the pad below off_pad_clearance_m: the setpoint climbs to it (Params::off_pad_clearance_m)
   bool contact_reported = false;  ///< the land detector's (fresh) contact flag, as reported
   bool contact_counted = false;   ///< ... and consistent with the height estimates: what the state machine sees
 };
@@ -193,6 +194,7 @@ class LandingController {
     yaw_initialised_ = false;
     tags_used_ = 0;
     comp_phase_ = 0;
+    off_pad_ = false;
     last_fusion_ = FusionResultT{};
   }
 
@@ -901,6 +903,7 @@ class LandingController {
     Vec3<Scalar> vff = Vec3<Scalar>::Constant(kNaN);
     Vec3<Scalar> aff = Vec3<Scalar>::Constant(kNaN);
     bool align_yaw = false;
+    update_off_pad();
     switch (machine_.state()) {
       case LandingState::Rendezvous:
         if (have_vessel_fix_) {
@@ -1004,6 +1007,19 @@ class LandingController {
         z = z_for_height(p_.abort_height_m);
         break;
     }
+    // Off the pad, the gear climbs to off_pad_clearance_m above the deck as it is now (a step of the
+    // setpoint: the autopilot climbs at its own limit), following a rising deck up; the altitude
+    // steps go on from there.
+    if (off_pad_) {
+      const Scalar floor = z_for_height(p_.off_pad_clearance_m);
+      if (!(z <= floor)) {
+        z = floor;
+        vff(2) = std::isfinite(deck_vz_) ? std::min(deck_vz_, Scalar(0)) : kNaN;
+        aff(2) = kNaN;
+      }
+      if (machine_.state() == LandingState::Ascending || machine_.state() == LandingState::Descending)
+        z_ref_ = std::min(z_ref_, z);
+    }
     // Outside the touchdown states the gear stays min_deck_clearance_m above the deck as it is now,
     // rising with it: a retry starts low over a deck that can rise faster than the steps climb.
     if (deck_clearance_active() && machine_.state() != LandingState::Compensation &&
@@ -1044,6 +1060,23 @@ class LandingController {
     v.y() = xy.y();
   }
 
+  // off_pad_clearance_m: is the vehicle off the pad, or will it be within off_pad_lookahead_s at its
+  // velocity relative to the pad's? From off_pad_radius_m out until back within half of it; in any
+  // state with a pad estimate and a known deck height but Landing and Landed.
+  void update_off_pad() noexcept {
+    const LandingState s = machine_.state();
+    if (!(p_.off_pad_clearance_m > Scalar(0)) || !have_meas_ || !std::isfinite(deck_z_) ||
+        s == LandingState::Landing || s == LandingState::Landed) {
+      off_pad_ = false;
+    } else {
+      const Vec2<Scalar> v_rel = pad_v_ - now_.v_world_mps.template head<2>();
+      const Vec2<Scalar> e_ahead = e_xy_ + p_.off_pad_lookahead_s * v_rel;
+      const Scalar d = e_ahead.allFinite() ? std::max(e_xy_.norm(), e_ahead.norm()) : e_xy_.norm();
+      off_pad_ = off_pad_ ? !(d <= Scalar(0.5) * p_.off_pad_radius_m) : d > p_.off_pad_radius_m;
+    }
+    tel_.off_pad_climb = off_pad_;
+  }
+
   // min_deck_clearance_m is in force: switched on, and the deck's height is known.
   [[nodiscard]] bool deck_clearance_active() const noexcept {
     return p_.min_deck_clearance_m > Scalar(0) && std::isfinite(deck_z_);
@@ -1070,6 +1103,9 @@ class LandingController {
       return out.p_z_sp_m;
     }
     // deckland: a height reference over the deck, tracked with the deck's velocity fed forward
+    // off the pad: back off (setpoint() holds the setpoint at off_pad_clearance_m meanwhile; back
+    // over the pad the back-off goes on from its own height reference, min_deck_clearance_m)
+    if (off_pad_) comp_phase_ = 3;
     Scalar h_rate = Scalar(0);
     const Scalar backoff_height = std::max(p_.min_deck_clearance_m, p_.hold_height_m);
     Scalar h_ceiling = std::numeric_limits<Scalar>::infinity();
@@ -1240,6 +1276,7 @@ class LandingController {
   TimeS t_centred_frame_ = std::numeric_limits<double>::quiet_NaN();
   TimeS t_dead_zone_ = std::numeric_limits<double>::quiet_NaN();  ///< newest range reading in the dead zone
   Scalar slant_distance_ = 0, heave_unhealthy_s_ = 0, off_centre_s_ = 0;
+  bool off_pad_ = false;     // off the pad below off_pad_clearance_m (update_off_pad)
   bool world_hold_ = false;  // Compensation climbs or holds its NED z setpoint z_hold_ (see compensation_z)
   Scalar z_hold_ = 0;
   Scalar pad_yaw_ = 0, yaw_hold_ = 0, yaw_sp_ = 0, z_ref_ = 0, h_ref_ = 0, time_placed_ = 0;

@@ -171,6 +171,29 @@ struct LandingParams {
   /// fsm.off_centre_timeout_s it is not a retry: the pad is in view. A retry for every such
   /// excursion (the paper-like 0.5 s) left 5.4 % of the all-faults landings without retries.
   Scalar backoff_climb_mps = Scalar(1.0);
+  /// m: below this gear height over the deck the vehicle keeps within off_pad_radius_m of the pad
+  /// centre. The pad is the one part of a deck known to be clear; around it stand the fittings of a
+  /// small vessel (the reference catamaran's roll-bar, 1.2 m high, 1.95 m aft of the pad centre;
+  /// masts, rails, antennas), and a gust that blows the vehicle off the pad at the tracking or hold
+  /// height blows it into them. When the vehicle is (or within off_pad_lookahead_s, at its velocity
+  /// relative to the pad's, will be) farther than off_pad_radius_m from the pad centre, in any state
+  /// with a pad estimate but Landing and Landed, the setpoint climbs at once to this height over the
+  /// deck as it is now, following it up, until the vehicle is back within half the radius
+  /// (Compensation backs off, and goes on from min_deck_clearance_m once back over the pad; the
+  /// altitude steps of Ascending and Descending go on from this height). In the all-faults campaign
+  /// the gusts (4-10 m/s, their 1 - cos rise in 0.25-1.5 s) push a PX4-like position loop 1.5-2 m
+  /// off its setpoint: 6 of 5,000 landings met the roll-bar without this rule. It relies on the pad
+  /// estimate: a vehicle that believes itself over the pad is not protected. 0: off (the paper).
+  Scalar off_pad_clearance_m = Scalar(2.0);
+  /// m, horizontal distance from the pad centre beyond which off_pad_clearance_m applies (the
+  /// reference pad's half-diagonal is 0.71 m).
+  Scalar off_pad_radius_m = Scalar(0.8);
+  /// s, the horizontal distance is also predicted this far ahead at the velocity relative to the
+  /// pad's (the larger of the two counts), so that the climb starts before the vehicle leaves the
+  /// pad: at 1.5 m/s, 0.75 m earlier. A vehicle lagging a swaying pad triggers it too, now and then;
+  /// the climb then costs a few seconds. (All-faults campaign, 5,000 landings: with 0 s one roll-bar
+  /// hit and one missed pad were left, with 0.25 s and 0.5 s none.)
+  Scalar off_pad_lookahead_s = Scalar(0.5);
   /// s: the heave filter unhealthy this long in Compensation, before the final descent, backs off
   /// too (on stale vision it backs off once vision is stale, fsm.vision_stale_s). Shorter gaps
   /// between accepted range readings are common over a tilting deck and are ridden through.
@@ -307,6 +330,7 @@ struct LandingParams {
     p.search.radius_step_m = Scalar(0.5);  // the paper's 0.5 m between circles
     p.controlled_touchdown = false;
     p.min_deck_clearance_m = Scalar(0);
+    p.off_pad_clearance_m = Scalar(0);
     // no back-off: off-centre, stale vision or an unhealthy heave filter is pad lost
     p.fsm.lost_debounce_s = 0.5;
     p.fsm.off_centre_timeout_s = p.fsm.lost_debounce_s;
@@ -361,6 +385,11 @@ struct LandingParams {
           min_deck_clearance_m < Scalar(fsm.compensation_height_m)))
       return {"", "min_deck_clearance_m"};
     if (!pos(backoff_climb_mps) || backoff_climb_mps > Scalar(3)) return {"", "backoff_climb_mps"};
+    if (!(std::isfinite(off_pad_clearance_m) && off_pad_clearance_m >= Scalar(0) && off_pad_clearance_m <= Scalar(20)))
+      return {"", "off_pad_clearance_m"};
+    if (!pos(off_pad_radius_m)) return {"", "off_pad_radius_m"};
+    if (!(std::isfinite(off_pad_lookahead_s) && off_pad_lookahead_s >= Scalar(0) && off_pad_lookahead_s <= Scalar(5)))
+      return {"", "off_pad_lookahead_s"};
     if (!(std::isfinite(heave_backoff_after_s) && heave_backoff_after_s >= Scalar(0))) return {"", "heave_backoff_after_s"};
     if (!(blind_hold_after_s >= Scalar(0))) return {"", "blind_hold_after_s"};  // NaN fails, +inf is off
     if (!pos(final_descent_max_vision_age_s)) return {"", "final_descent_max_vision_age_s"};

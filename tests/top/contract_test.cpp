@@ -2206,6 +2206,12 @@ TEST(Contract, ParamsLandingValidateNamesGroupField) {
       {[](P& p) { p.min_deck_clearance_m = 1.4; }, "min_deck_clearance_m"},  // Compensation could not start
       {[](P& p) { p.backoff_climb_mps = 0.0; }, "backoff_climb_mps"},
       {[](P& p) { p.backoff_climb_mps = kNaN; }, "backoff_climb_mps"},
+      {[](P& p) { p.off_pad_clearance_m = -0.1; }, "off_pad_clearance_m"},
+      {[](P& p) { p.off_pad_clearance_m = kNaN; }, "off_pad_clearance_m"},
+      {[](P& p) { p.off_pad_radius_m = 0.0; }, "off_pad_radius_m"},
+      {[](P& p) { p.off_pad_radius_m = kInf; }, "off_pad_radius_m"},
+      {[](P& p) { p.off_pad_lookahead_s = -0.1; }, "off_pad_lookahead_s"},
+      {[](P& p) { p.off_pad_lookahead_s = kNaN; }, "off_pad_lookahead_s"},
       {[](P& p) { p.heave_backoff_after_s = -0.1; }, "heave_backoff_after_s"},
       {[](P& p) { p.heave_backoff_after_s = kNaN; }, "heave_backoff_after_s"},
       {[](P& p) { p.blind_hold_after_s = -0.1; }, "blind_hold_after_s"},

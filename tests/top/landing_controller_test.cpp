@@ -152,6 +152,9 @@ class Host {
   std::size_t max_tags = 13;
   Vec3<double> fix_bias = Vec3<double>(1.0, -0.5, 0.3);
   double max_speed_xy_mps = 3.0, max_speed_z_mps = 1.5;
+  /// NED m/s added to the vehicle's motion, which its autopilot does not counter but through the
+  /// position error: a gust its position loop has not caught up with
+  Vec3<double> gust_mps = Vec3<double>::Zero();
   // bookkeeping
   long k = 0;  ///< 100 Hz ticks
   Sp sp{};
@@ -244,7 +247,7 @@ class Host {
     } else {
       v.setZero();
     }
-    p += dt * v;
+    p += dt * (v + gust_mps);
     const Vec3<double> d = deck.position(t_now);
     const bool over_deck = (p.head<2>() - d.head<2>()).norm() < 1.5;
     touching = over_deck && p.z() + kGear >= d.z();
@@ -1889,6 +1892,57 @@ TEST(LandingControllerScenario, ARangeGapInCompensationIsBridgedByTheWavePredict
   EXPECT_FALSE(touched[0]);
   EXPECT_LT(3.0 * max_error_m[0], max_error_m[1]) << "predicted " << max_error_m[0] << " m, dead-reckoned "
                                                   << max_error_m[1] << " m, touched " << touched[1];
+}
+
+TEST(LandingControllerScenario, AVehicleBlownOffThePadClimbsClearOfTheDeckFittings) {
+  // the reference catamaran's roll-bar: 1.2 m high (+0.05 m tube), 1.95 m aft of the pad centre; the
+  // vehicle's frame reaches 0.3 m out from the body origin, 0.15 m above the gear: it clears the bar
+  // with the gear more than 1.4 m over the deck
+  const double kBarDistance = 1.95 - 0.3, kBarClearGear = 1.25 + 0.3 - Host::kGear;
+  double gear_at_bar[2];
+  for (const bool keep_clear : {true, false}) {
+    // GIVEN a vehicle in Compensation holding 0.3 m over the deck to time the touchdown
+    Params params;
+    if (!keep_clear) params.off_pad_clearance_m = 0.0;
+    params.max_touchdown_wait_s = 30.0;  // (it holds: the deck is still, no crest comes)
+    Host h = host_in_tracking(16, params);
+    reach_compensation(h);
+    ASSERT_TRUE(h.run_until([&] { return h.c.telemetry().compensation_phase == 1; }, 10.0)) << events_string(h.c);
+    EXPECT_FALSE(h.c.telemetry().off_pad_climb);
+    // WHEN a 3 m/s gust blows it aft (rising as 1 - cos over 1 s), which its position loop holds off
+    // only 2 m downwind
+    gear_at_bar[keep_clear ? 0 : 1] = kNaN;
+    bool climbed = false;
+    double min_sp_height = kInf;
+    const double t_gust = h.t();
+    while (h.t() < t_gust + 10.0 && std::isnan(gear_at_bar[keep_clear ? 0 : 1])) {
+      h.gust_mps.x() = -1.5 * (1.0 - std::cos(kPi<double> * std::min(1.0, h.t() - t_gust)));
+      h.tick();
+      const double off = (h.p.head<2>() - h.deck.position(h.t()).head<2>()).norm();
+      if (off >= kBarDistance) gear_at_bar[keep_clear ? 0 : 1] = h.gear_height_m();
+      climbed = climbed || h.c.telemetry().off_pad_climb;
+      if (off > params.off_pad_radius_m + 0.1)
+        min_sp_height = std::min(min_sp_height, h.c.telemetry().deck_z_m - (h.sp.position_ned.z() + Host::kGear));
+      EXPECT_FALSE(h.touching);
+    }
+    ASSERT_FALSE(std::isnan(gear_at_bar[keep_clear ? 0 : 1])) << "never blown to the bar's distance";
+    if (keep_clear) {
+      // THEN it climbs to off_pad_clearance_m as it leaves the pad, and is over the bar when there
+      EXPECT_TRUE(climbed);
+      EXPECT_GE(min_sp_height, params.off_pad_clearance_m - 1e-9);
+      EXPECT_GT(gear_at_bar[0], kBarClearGear);
+    } else {
+      // (switched off, it backs off to min_deck_clearance_m only: into the bar)
+      EXPECT_FALSE(climbed);
+      EXPECT_LT(gear_at_bar[1], kBarClearGear);
+    }
+    // AND once the gust is over it comes back over the pad, and the climb ends there
+    h.gust_mps.setZero();
+    ASSERT_TRUE(h.run_until([&] { return h.c.telemetry().horizontal_error_m < 0.3; }, 10.0)) << events_string(h.c);
+    h.run(0.1);
+    EXPECT_FALSE(h.c.telemetry().off_pad_climb);
+    EXPECT_EQ(h.bad_setpoints, 0);
+  }
 }
 
 TEST(LandingControllerScenario, ARetryClimbsClearOfAHeavingDeckAtOnce) {
