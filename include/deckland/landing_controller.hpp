@@ -195,6 +195,7 @@ class LandingController {
     tags_used_ = 0;
     comp_phase_ = 0;
     off_pad_ = false;
+    z_off_pad_ = std::numeric_limits<Scalar>::infinity();
     last_fusion_ = FusionResultT{};
   }
 
@@ -903,7 +904,7 @@ class LandingController {
     Vec3<Scalar> vff = Vec3<Scalar>::Constant(kNaN);
     Vec3<Scalar> aff = Vec3<Scalar>::Constant(kNaN);
     bool align_yaw = false;
-    update_off_pad();
+    update_off_pad(t);
     switch (machine_.state()) {
       case LandingState::Rendezvous:
         if (have_vessel_fix_) {
@@ -1008,10 +1009,12 @@ class LandingController {
         break;
     }
     // Off the pad, the gear climbs to off_pad_clearance_m above the deck as it is now (a step of the
-    // setpoint: the autopilot climbs at its own limit), following a rising deck up; the altitude
-    // steps go on from there.
+    // setpoint: the autopilot climbs at its own limit), following a rising deck up (in Compensation,
+    // as its back-off, never a falling one down); the altitude steps go on from there.
     if (off_pad_) {
-      const Scalar floor = z_for_height(p_.off_pad_clearance_m);
+      Scalar floor = z_for_height(p_.off_pad_clearance_m);
+      if (machine_.state() == LandingState::Compensation) floor = std::min(floor, z_off_pad_);
+      z_off_pad_ = floor;
       if (!(z <= floor)) {
         z = floor;
         vff(2) = std::isfinite(deck_vz_) ? std::min(deck_vz_, Scalar(0)) : kNaN;
@@ -1061,19 +1064,24 @@ class LandingController {
   }
 
   // off_pad_clearance_m: is the vehicle off the pad, or will it be within off_pad_lookahead_s at its
-  // velocity relative to the pad's? From off_pad_radius_m out until back within half of it; in any
-  // state with a pad estimate and a known deck height but Landing and Landed.
-  void update_off_pad() noexcept {
+  // velocity relative to the pad's, or is the pad unseen for off_pad_vision_age_s? From
+  // off_pad_radius_m out until back within half of it; in Tracking, Hovering, Descending, Ascending
+  // and Compensation, with a pad estimate and a known deck height.
+  void update_off_pad(TimeS t) noexcept {
     const LandingState s = machine_.state();
-    if (!(p_.off_pad_clearance_m > Scalar(0)) || !have_meas_ || !std::isfinite(deck_z_) ||
-        s == LandingState::Landing || s == LandingState::Landed) {
+    const bool low_state = s == LandingState::Tracking || s == LandingState::Hovering ||
+                           s == LandingState::Descending || s == LandingState::Ascending ||
+                           s == LandingState::Compensation;  // the others fly at 5-8 m, or land
+    if (!(p_.off_pad_clearance_m > Scalar(0)) || !have_meas_ || !std::isfinite(deck_z_) || !low_state) {
       off_pad_ = false;
     } else {
       const Vec2<Scalar> v_rel = pad_v_ - now_.v_world_mps.template head<2>();
       const Vec2<Scalar> e_ahead = e_xy_ + p_.off_pad_lookahead_s * v_rel;
       const Scalar d = e_ahead.allFinite() ? std::max(e_xy_.norm(), e_ahead.norm()) : e_xy_.norm();
       off_pad_ = off_pad_ ? !(d <= Scalar(0.5) * p_.off_pad_radius_m) : d > p_.off_pad_radius_m;
+      if (!(t - t_last_vision_ <= p_.off_pad_vision_age_s)) off_pad_ = true;  // a predicted pad: maybe off it
     }
+    if (!off_pad_) z_off_pad_ = std::numeric_limits<Scalar>::infinity();  // the next climb starts afresh
     tel_.off_pad_climb = off_pad_;
   }
 
@@ -1277,6 +1285,7 @@ class LandingController {
   TimeS t_dead_zone_ = std::numeric_limits<double>::quiet_NaN();  ///< newest range reading in the dead zone
   Scalar slant_distance_ = 0, heave_unhealthy_s_ = 0, off_centre_s_ = 0;
   bool off_pad_ = false;     // off the pad below off_pad_clearance_m (update_off_pad)
+  Scalar z_off_pad_ = std::numeric_limits<Scalar>::infinity();  // its NED z setpoint so far (climbs or holds)
   bool world_hold_ = false;  // Compensation climbs or holds its NED z setpoint z_hold_ (see compensation_z)
   Scalar z_hold_ = 0;
   Scalar pad_yaw_ = 0, yaw_hold_ = 0, yaw_sp_ = 0, z_ref_ = 0, h_ref_ = 0, time_placed_ = 0;

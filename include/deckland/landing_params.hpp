@@ -176,11 +176,12 @@ struct LandingParams {
   /// small vessel (the reference catamaran's roll-bar, 1.2 m high, 1.95 m aft of the pad centre;
   /// masts, rails, antennas), and a gust that blows the vehicle off the pad at the tracking or hold
   /// height blows it into them. When the vehicle is (or within off_pad_lookahead_s, at its velocity
-  /// relative to the pad's, will be) farther than off_pad_radius_m from the pad centre, in any state
-  /// with a pad estimate but Landing and Landed, the setpoint climbs at once to this height over the
-  /// deck as it is now, following it up, until the vehicle is back within half the radius
-  /// (Compensation backs off, and goes on from min_deck_clearance_m once back over the pad; the
-  /// altitude steps of Ascending and Descending go on from this height). In the all-faults campaign
+  /// relative to the pad's, will be) farther than off_pad_radius_m from the pad centre, in Tracking,
+  /// Hovering, Descending, Ascending or Compensation with a pad estimate, the setpoint climbs at once
+  /// to this height over the deck as it is now, following a rising deck up, until the vehicle is
+  /// back within half the radius. Compensation backs off meanwhile (the climb then holds its world
+  /// height over a falling deck, as the back-off does) and goes on from min_deck_clearance_m once
+  /// back over the pad; the altitude steps of Ascending and Descending go on from this height. In the all-faults campaign
   /// the gusts (4-10 m/s, their 1 - cos rise in 0.25-1.5 s) push a PX4-like position loop 1.5-2 m
   /// off its setpoint: 6 of 5,000 landings met the roll-bar without this rule. It relies on the pad
   /// estimate: a vehicle that believes itself over the pad is not protected. 0: off (the paper).
@@ -194,6 +195,13 @@ struct LandingParams {
   /// the climb then costs a few seconds. (All-faults campaign, 5,000 landings: with 0 s one roll-bar
   /// hit and one missed pad were left, with 0.25 s and 0.5 s none.)
   Scalar off_pad_lookahead_s = Scalar(0.5);
+  /// s: no pad frame for this long counts as off the pad too (until a frame puts the vehicle back
+  /// within half of off_pad_radius_m). The pad's position is then a prediction, and at sea state 4
+  /// the deck surges 1.5 m in 1.4 s: the two roll-bar hits and most missed pads of 2,400 sea-state-4
+  /// landings were a vehicle held over a predicted pad that had moved away (unsafe 19 -> 9 with this
+  /// at 1 s; the all-faults campaign, whose dropouts last 0.5-3 s, even: 5 and 6 of 5,000).
+  /// Infinity: off.
+  Scalar off_pad_vision_age_s = Scalar(1.0);
   /// s: the heave filter unhealthy this long in Compensation, before the final descent, backs off
   /// too (on stale vision it backs off once vision is stale, fsm.vision_stale_s). Shorter gaps
   /// between accepted range readings are common over a tilting deck and are ridden through.
@@ -390,6 +398,7 @@ struct LandingParams {
     if (!pos(off_pad_radius_m)) return {"", "off_pad_radius_m"};
     if (!(std::isfinite(off_pad_lookahead_s) && off_pad_lookahead_s >= Scalar(0) && off_pad_lookahead_s <= Scalar(5)))
       return {"", "off_pad_lookahead_s"};
+    if (!(off_pad_vision_age_s > Scalar(0))) return {"", "off_pad_vision_age_s"};  // NaN too; Infinity = off
     if (!(std::isfinite(heave_backoff_after_s) && heave_backoff_after_s >= Scalar(0))) return {"", "heave_backoff_after_s"};
     if (!(blind_hold_after_s >= Scalar(0))) return {"", "blind_hold_after_s"};  // NaN fails, +inf is off
     if (!pos(final_descent_max_vision_age_s)) return {"", "final_descent_max_vision_age_s"};

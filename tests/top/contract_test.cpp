@@ -2212,6 +2212,8 @@ TEST(Contract, ParamsLandingValidateNamesGroupField) {
       {[](P& p) { p.off_pad_radius_m = kInf; }, "off_pad_radius_m"},
       {[](P& p) { p.off_pad_lookahead_s = -0.1; }, "off_pad_lookahead_s"},
       {[](P& p) { p.off_pad_lookahead_s = kNaN; }, "off_pad_lookahead_s"},
+      {[](P& p) { p.off_pad_vision_age_s = 0.0; }, "off_pad_vision_age_s"},
+      {[](P& p) { p.off_pad_vision_age_s = kNaN; }, "off_pad_vision_age_s"},
       {[](P& p) { p.heave_backoff_after_s = -0.1; }, "heave_backoff_after_s"},
       {[](P& p) { p.heave_backoff_after_s = kNaN; }, "heave_backoff_after_s"},
       {[](P& p) { p.blind_hold_after_s = -0.1; }, "blind_hold_after_s"},

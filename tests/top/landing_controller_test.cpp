@@ -1945,11 +1945,52 @@ TEST(LandingControllerScenario, AVehicleBlownOffThePadClimbsClearOfTheDeckFittin
   }
 }
 
+TEST(LandingControllerScenario, APadUnseenForASecondCountsAsOffThePad) {
+  for (const bool vision_age_rule : {true, false}) {
+    // GIVEN a vehicle in Compensation holding 0.3 m over the deck, centred
+    Params params;
+    if (!vision_age_rule) params.off_pad_vision_age_s = kInf;
+    params.max_touchdown_wait_s = 30.0;  // (it holds: the deck is still, no crest comes)
+    Host h = host_in_tracking(16, params);
+    reach_compensation(h);
+    ASSERT_TRUE(h.run_until([&] { return h.c.telemetry().compensation_phase == 1; }, 10.0)) << events_string(h.c);
+    // WHEN the camera stops for 1.6 s (the pad's position is a prediction from then on)
+    h.camera_on = false;
+    const double t_off = h.t();
+    double t_climb = kNaN, max_sp_height = -kInf;
+    while (h.t() < t_off + 1.6) {
+      h.tick();
+      if (std::isnan(t_climb) && h.c.telemetry().off_pad_climb) t_climb = h.t();
+      max_sp_height = std::max(max_sp_height, h.c.telemetry().deck_z_m - (h.sp.position_ned.z() + Host::kGear));
+      EXPECT_FALSE(h.touching);
+    }
+    if (vision_age_rule) {
+      // THEN a second after the last frame's exposure the setpoint climbs to off_pad_clearance_m
+      ASSERT_FALSE(std::isnan(t_climb));
+      EXPECT_GT(t_climb - h.t_vision, params.off_pad_vision_age_s);
+      EXPECT_LE(t_climb - h.t_vision, params.off_pad_vision_age_s + 0.021);
+      EXPECT_GE(max_sp_height, params.off_pad_clearance_m - 1e-6);
+      EXPECT_LT(max_sp_height, params.off_pad_clearance_m + 0.3);
+      // AND once frames put it back over the pad the climb ends
+      h.camera_on = true;
+      ASSERT_TRUE(h.run_until([&] { return !h.c.telemetry().off_pad_climb; }, 3.0)) << events_string(h.c);
+      EXPECT_LE(h.c.telemetry().horizontal_error_m, 0.5 * params.off_pad_radius_m);
+    } else {
+      // (switched off: the back-off to min_deck_clearance_m, 1 m, and a rise of the held world height
+      // with the deck estimate: well under the 2 m)
+      EXPECT_TRUE(std::isnan(t_climb));
+      EXPECT_LT(max_sp_height, params.off_pad_clearance_m - 0.5);
+    }
+    EXPECT_EQ(h.bad_setpoints, 0);
+  }
+}
+
 TEST(LandingControllerScenario, ARetryClimbsClearOfAHeavingDeckAtOnce) {
   for (const double clearance : {1.0, 0.0}) {
     // GIVEN a vehicle in Compensation over a deck heaving +-0.25 m (6 s period: up to 0.26 m/s)
     Params params;
     params.min_deck_clearance_m = clearance;
+    params.off_pad_clearance_m = 0.0;  // (its 2 m once the camera has been off 1 s: not this test's subject)
     // (blind hold off: when the camera stops, this host's ideal velocity autopilot and its
     // differentiated acceleration make the heave estimate run away for a few tenths of a second,
     // with or without it; the blind hold then keeps the vehicle at the top of the excursion, 1.3 m,
