@@ -181,10 +181,11 @@ struct LandingParams {
   /// to this height over the deck as it is now, following a rising deck up, until the vehicle is
   /// back within half the radius. Compensation backs off meanwhile (the climb then holds its world
   /// height over a falling deck, as the back-off does) and goes on from min_deck_clearance_m once
-  /// back over the pad; the altitude steps of Ascending and Descending go on from this height. In the all-faults campaign
-  /// the gusts (4-10 m/s, their 1 - cos rise in 0.25-1.5 s) push a PX4-like position loop 1.5-2 m
-  /// off its setpoint: 6 of 5,000 landings met the roll-bar without this rule. It relies on the pad
-  /// estimate: a vehicle that believes itself over the pad is not protected. 0: off (the paper).
+  /// back over the pad; the altitude steps of Ascending and Descending go on from this height. In
+  /// the all-faults campaign the gusts (4-10 m/s, their 1 - cos rise in 0.25-1.5 s) push a PX4-like
+  /// position loop 1.5-2 m off its setpoint: 6 of 5,000 landings met the roll-bar without this rule.
+  /// It relies on the pad estimate: a vehicle that believes itself over the pad is not protected.
+  /// 0: off (the paper).
   Scalar off_pad_clearance_m = Scalar(2.0);
   /// m, horizontal distance from the pad centre beyond which off_pad_clearance_m applies (the
   /// reference pad's half-diagonal is 0.71 m).
@@ -199,7 +200,8 @@ struct LandingParams {
   /// within half of off_pad_radius_m). The pad's position is then a prediction, and at sea state 4
   /// the deck surges 1.5 m in 1.4 s: the two roll-bar hits and most missed pads of 2,400 sea-state-4
   /// landings were a vehicle held over a predicted pad that had moved away (unsafe 19 -> 9 with this
-  /// at 1 s; the all-faults campaign, whose dropouts last 0.5-3 s, even: 5 and 6 of 5,000).
+  /// at 1 s; the all-faults campaign, whose dropouts last 0.5-3 s, within its noise: 5 and 7
+  /// unsafe of 5,000 without and with it).
   /// Infinity: off.
   Scalar off_pad_vision_age_s = Scalar(1.0);
   /// s: the heave filter unhealthy this long in Compensation, before the final descent, backs off
