@@ -133,6 +133,7 @@ class LandingController {
       : p_(params),
         fusion_(layout, params.camera, params.fusion),
         pad_(params.pad_tracker),
+        pad_ff_(feedforward_tracker_params(params)),
         heave_(params.heave),
         deck_(params.deck_predictor),
         sway_{DeckPredictor<Scalar>(sway_params(params)), DeckPredictor<Scalar>(sway_params(params))},
@@ -161,6 +162,7 @@ class LandingController {
     machine_.reset(LandingState::Rendezvous);
     history_.clear();
     pad_.reset();
+    pad_ff_.reset();
     heave_.reset();
     deck_.reset();
     sway_[0].reset();
@@ -534,6 +536,11 @@ class LandingController {
       count_frame(false);
       return ts;
     }
+    // the feed-forward track takes what the main track took, and restarts when it restarts
+    if (p_.feedforward_accel_sd_mps2 > Scalar(0)) {
+      if (ts == Status::Reinitialized) pad_ff_.reset();
+      static_cast<void>(pad_ff_.update(m));
+    }
     meas_ = m;
     meas_vehicle_ = at;
     tel_.last_pad_measurement_m = m.p_pad_world_m;
@@ -588,6 +595,21 @@ class LandingController {
 
   // The pad's mean horizontal velocity (zero until there is one): the drift the sway is taken about.
   Vec2<Scalar> mean_pad_velocity() const noexcept { return v_mean_ok_ ? pad_v_mean_ : Vec2<Scalar>::Zero(); }
+
+  // The feed-forward track (Params::feedforward_accel_sd_mps2): the pad tracker's settings with a more
+  // agile acceleration, and no gate of its own (the main track's gate decides what it sees).
+  static PadTrackerParams<Scalar> feedforward_tracker_params(const Params& p) noexcept {
+    PadTrackerParams<Scalar> q = p.pad_tracker;
+    if (p.feedforward_accel_sd_mps2 > Scalar(0)) q.accel_sd_mps2 = p.feedforward_accel_sd_mps2;
+    q.accel_tau_s = p.feedforward_accel_tau_s;
+    q.gate_nis = std::numeric_limits<Scalar>::max();
+    return q;
+  }
+  // The feed-forward track is on, holds the main track's last measurement (t_last) and its acceleration is finite.
+  [[nodiscard]] bool feedforward_track_current(TimeS t_last) const noexcept {
+    return p_.feedforward_accel_sd_mps2 > Scalar(0) && pad_ff_.initialised() && pad_ff_.last_update_s() == t_last &&
+           pad_ff_.acceleration().allFinite();
+  }
 
   // The sway predictors run with the deck predictor's settings, but a vision gap of up to 5 s does not
   // restart their history (it is bridged by interpolation when the pad is seen again): they are needed
@@ -750,7 +772,9 @@ class LandingController {
                : !coasting            ? v_track
                : w_sway > Scalar(0)   ? Vec2<Scalar>(pad_v_mean_ + w_sway * (sway_v - pad_v_mean_))
                                       : pad_v_mean_;
-      pad_a_ = ff && !coasting ? pad_.acceleration_at(t_pred) : Vec2<Scalar>::Zero();
+      pad_a_ = !ff || coasting ? Vec2<Scalar>::Zero()
+               : feedforward_track_current(t_last) ? pad_ff_.acceleration_at(t_pred)
+                                                   : pad_.acceleration_at(t_pred);
       e_xy_ = pad_xy_ - p_xy;
     } else {
       pad_xy_ = p_xy;
@@ -1249,6 +1273,7 @@ class LandingController {
   Fusion fusion_;
   VehicleHistory<Scalar> history_;
   PadTracker<Scalar> pad_;
+  PadTracker<Scalar> pad_ff_;  ///< the acceleration fed forward (Params::feedforward_accel_sd_mps2)
   HeaveFilter<Scalar> heave_;
   HeaveFilter<Scalar> heave_now_;
   DeckPredictor<Scalar> deck_;

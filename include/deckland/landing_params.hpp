@@ -252,6 +252,17 @@ struct LandingParams {
   Scalar pad_mean_velocity_tau_s = Scalar(8.0);
   /// m/s, the pad velocity is fed forward only once its sd is under this.
   Scalar feedforward_max_velocity_sd_mps = Scalar(0.25);
+  /// m/s^2 and s: the pad acceleration fed forward (velocity_feedforward) comes from a second, more
+  /// agile Singer track (pad_tracker with these two values) that takes every measurement the main
+  /// track accepts and restarts with it; the main track (its gate, position and velocity) is unchanged.
+  /// The autopilot's position loop (PX4: MPC_XY_P 0.95/s, MPC_XY_VEL_P_ACC 1.8/s) follows the pad's
+  /// wave-frequency surge and sway on the feed-forward alone, and the main track's acceleration lags
+  /// the pad's by ~0.3 s: 0.46 m/s^2 rms error of the true 0.70 in Compensation at sea state 3, 0.54 of
+  /// 0.88 at sea state 4; with 3 m/s^2 over 1.5 s 0.40 and 0.48. Centred more often, the vehicle starts
+  /// its final descent: at sea state 4 Compensation timed out (40 s) over and over before. An sd of 0:
+  /// the main track's acceleration is fed forward (the second track is not run).
+  Scalar feedforward_accel_sd_mps2 = Scalar(3.0);
+  Scalar feedforward_accel_tau_s = Scalar(1.5);
   Scalar vision_height_sd_floor_m = Scalar(0.02);  ///< m, floor of the vision height sd fed to the heave filter
   Scalar land_detector_timeout_s = Scalar(0.5);    ///< s, a contact flag older than this is dropped
   /// m, a land-detector contact counts toward touchdown (Compensation ->
@@ -332,6 +343,7 @@ struct LandingParams {
     p.fusion.method = FusionMethod::PaperLinear;
     p.latency_compensation = false;
     p.velocity_feedforward = false;
+    p.feedforward_accel_sd_mps2 = Scalar(0);  // no feed-forward, so no second track to run
     p.deck_prediction = false;
     p.sway_prediction = false;
     p.gate_pad_measurements = false;
@@ -418,6 +430,12 @@ struct LandingParams {
       return {"", "max_pad_follow_s"};
     if (!pos(pad_mean_velocity_tau_s)) return {"", "pad_mean_velocity_tau_s"};
     if (!pos(feedforward_max_velocity_sd_mps)) return {"", "feedforward_max_velocity_sd_mps"};
+    if (!(std::isfinite(feedforward_accel_sd_mps2) && feedforward_accel_sd_mps2 >= Scalar(0) &&
+          feedforward_accel_sd_mps2 <= Scalar(100)))
+      return {"", "feedforward_accel_sd_mps2"};
+    if (!(std::isfinite(feedforward_accel_tau_s) && feedforward_accel_tau_s >= Scalar(0.01) &&
+          feedforward_accel_tau_s <= Scalar(100)))
+      return {"", "feedforward_accel_tau_s"};
     if (!pos(vision_height_sd_floor_m)) return {"", "vision_height_sd_floor_m"};
     if (!pos(land_detector_timeout_s)) return {"", "land_detector_timeout_s"};
     if (!(std::isfinite(contact_max_height_m) && contact_max_height_m >= Scalar(0)))

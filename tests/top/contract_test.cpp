@@ -2233,6 +2233,11 @@ TEST(Contract, ParamsLandingValidateNamesGroupField) {
       {[](P& p) { p.max_pad_extrapolation_s = 0.0; }, "max_pad_extrapolation_s"},
       {[](P& p) { p.max_pad_follow_s = 0.1; }, "max_pad_follow_s"},  // shorter than max_pad_extrapolation_s
       {[](P& p) { p.feedforward_max_velocity_sd_mps = 0.0; }, "feedforward_max_velocity_sd_mps"},
+      {[](P& p) { p.feedforward_accel_sd_mps2 = -1.0; }, "feedforward_accel_sd_mps2"},
+      {[](P& p) { p.feedforward_accel_sd_mps2 = kNaN; }, "feedforward_accel_sd_mps2"},
+      {[](P& p) { p.feedforward_accel_sd_mps2 = 1e300; }, "feedforward_accel_sd_mps2"},
+      {[](P& p) { p.feedforward_accel_tau_s = 0.0; }, "feedforward_accel_tau_s"},
+      {[](P& p) { p.feedforward_accel_tau_s = kInf; }, "feedforward_accel_tau_s"},
       {[](P& p) { p.vision_height_sd_floor_m = kNaN; }, "vision_height_sd_floor_m"},
       {[](P& p) { p.land_detector_timeout_s = 0.0; }, "land_detector_timeout_s"},
   };

@@ -945,6 +945,49 @@ TEST(LandingControllerScenario, APadLostFromViewIsFollowedOnItsSway) {
   EXPECT_GT(off, 2.0 * on) << "on: " << on;
 }
 
+TEST(LandingControllerScenario, TheAccelerationFedForwardFollowsTheSwayWithoutLag) {
+  // GIVEN a pad swaying 0.3 m along x and 0.18 m along y with a 4 s period (0.74 m/s^2 of acceleration
+  // at its peak), tracked by a vehicle held still 6 m above it
+  const auto ff_error = [](double feedforward_accel_sd, double& rms_truth) {
+    Params params;
+    params.feedforward_accel_sd_mps2 = feedforward_accel_sd;
+    Host h = host_above_pad(1.5, 0.5, 6.0, 16, params);
+    h.deck.sway_amp_m = 0.3;
+    h.deck.sway_period_s = 4.0;
+    EXPECT_TRUE(h.run_until_state(LandingState::Tracking, 15.0)) << events_string(h.c);
+    h.follow = false;
+    h.run(10.0);
+    // WHEN the setpoints of the next 20 s are compared with the pad's true acceleration
+    const double ws = 2.0 * kPi<double> / h.deck.sway_period_s;
+    double sq = 0.0, sq_truth = 0.0;
+    int n = 0;
+    while (h.t() < 30.0 + 10.0) {
+      h.run(0.02);
+      EXPECT_EQ(h.c.state(), LandingState::Tracking);
+      const double t = h.t();
+      const Vec2<double> a_true(-ws * ws * h.deck.sway_amp_m * std::sin(ws * t),
+                                -ws * ws * 0.6 * h.deck.sway_amp_m * std::sin(ws * t + 1.0));
+      const Vec2<double> a_ff = h.sp.acceleration_ff_ned.head<2>();
+      EXPECT_TRUE(a_ff.allFinite());
+      sq += (a_ff - a_true).squaredNorm();
+      sq_truth += a_true.squaredNorm();
+      ++n;
+    }
+    EXPECT_EQ(h.bad_setpoints, 0);
+    rms_truth = std::sqrt(sq_truth / n);
+    return std::sqrt(sq / n);
+  };
+  double truth = 0.0;
+  const double agile = ff_error(Params().feedforward_accel_sd_mps2, truth);
+  const double main_track = ff_error(0.0, truth);
+  std::printf("  acceleration fed forward, rms error: feed-forward track %.3f, main track %.3f m/s^2 (truth %.3f)\n", agile,
+              main_track, truth);
+  // THEN the feed-forward track's acceleration is closer to the truth than the main track's (measured:
+  // 0.30 against 0.38 m/s^2 of the true 0.61 rms; from 6 m the frames are noisy)
+  EXPECT_LT(agile, 0.85 * main_track);
+  EXPECT_LT(agile, 0.6 * truth);
+}
+
 TEST(LandingControllerScenario, HoveringTooLongGoesToSearching) {
   // GIVEN a vehicle hovering after the vision was lost
   Host h = host_in_tracking(14);
