@@ -89,6 +89,7 @@ struct LandingTelemetry {
   bool predictor_healthy = false;
   bool sway_predictor_healthy = false;  ///< both horizontal pad predictors (Params::sway_prediction)
   bool sway_coasting = false;           ///< the pad position is (partly) the sway prediction this tick
+  bool feedforward_track = false;  ///< the acceleration fed forward is the feed-forward track's (Params::feedforward_accel_sd_mps2)
   int compensation_phase = 0;  ///< 0 approach, 1 hold (timing the touchdown), 2 final descent, 3 back off (off-centre)
   bool blind_hold = false;     ///< the approach or hold paused, no height measured (Params::blind_hold_after_s)
   bool off_pad_climb = false;  ///< off the pad below off_pad_clearance_m: the setpoint climbs to it (Params::off_pad_clearance_m)
@@ -530,17 +531,14 @@ class LandingController {
       m.cov_e_world += s_att * s_att * (Mat3<Scalar>::Identity() - u * u.transpose()) +
                        p_.vehicle_position_sd_m * p_.vehicle_position_sd_m * Mat3<Scalar>::Identity();
     }
-    Status ts = pad_.update(m);
+    const Status track_status = pad_.update(m);
+    Status ts = track_status;
     if (ts == Status::GateRejected && !p_.gate_pad_measurements) ts = Status::Ok;
     if (!accepted(ts)) {
       count_frame(false);
       return ts;
     }
-    // the feed-forward track takes what the main track took, and restarts when it restarts
-    if (p_.feedforward_accel_sd_mps2 > Scalar(0)) {
-      if (ts == Status::Reinitialized) pad_ff_.reset();
-      static_cast<void>(pad_ff_.update(m));
-    }
+    feed_feedforward_track(m, track_status);
     meas_ = m;
     meas_vehicle_ = at;
     tel_.last_pad_measurement_m = m.p_pad_world_m;
@@ -597,17 +595,34 @@ class LandingController {
   Vec2<Scalar> mean_pad_velocity() const noexcept { return v_mean_ok_ ? pad_v_mean_ : Vec2<Scalar>::Zero(); }
 
   // The feed-forward track (Params::feedforward_accel_sd_mps2): the pad tracker's settings with a more
-  // agile acceleration, and no gate of its own (the main track's gate decides what it sees).
+  // agile acceleration (when the sd is 0 the track is not run), and no gate of its own: the main
+  // track's gate decides what it sees.
   static PadTrackerParams<Scalar> feedforward_tracker_params(const Params& p) noexcept {
     PadTrackerParams<Scalar> q = p.pad_tracker;
-    if (p.feedforward_accel_sd_mps2 > Scalar(0)) q.accel_sd_mps2 = p.feedforward_accel_sd_mps2;
-    q.accel_tau_s = p.feedforward_accel_tau_s;
+    if (p.feedforward_accel_sd_mps2 > Scalar(0)) {
+      q.accel_sd_mps2 = p.feedforward_accel_sd_mps2;
+      q.accel_tau_s = p.feedforward_accel_tau_s;
+    }
     q.gate_nis = std::numeric_limits<Scalar>::max();
     return q;
   }
-  // The feed-forward track is on, holds the main track's last measurement (t_last) and its acceleration is finite.
-  [[nodiscard]] bool feedforward_track_current(TimeS t_last) const noexcept {
-    return p_.feedforward_accel_sd_mps2 > Scalar(0) && pad_ff_.initialised() && pad_ff_.last_update_s() == t_last &&
+  // A measurement the main track took (track_status: what its update() answered) into the feed-forward
+  // track: not one its gate refused (taken only because gate_pad_measurements is off: the main track
+  // was not corrected by it either). When the main track restarts, this one does: the main track keeps
+  // its motion through a restart, this one starts from rest and is not fed forward until it has had
+  // feedforward_accel_tau_s of measurements (feedforward_track_current).
+  void feed_feedforward_track(const PadInWorld<Scalar>& m, Status track_status) noexcept {
+    if (!(p_.feedforward_accel_sd_mps2 > Scalar(0)) || !p_.velocity_feedforward) return;
+    if (track_status != Status::Ok && track_status != Status::Reinitialized) return;
+    if (track_status == Status::Reinitialized) pad_ff_.reset();
+    // (its own restart: the main track's clock moved on through frames it refused, past max_gap_s)
+    if (pad_ff_.update(m) == Status::Reinitialized) t_ff_start_ = m.t_exposure;
+  }
+  // The feed-forward track holds the last accepted measurement, has had feedforward_accel_tau_s of them
+  // since its start, and its acceleration is finite.
+  [[nodiscard]] bool feedforward_track_current() const noexcept {
+    return p_.feedforward_accel_sd_mps2 > Scalar(0) && pad_ff_.initialised() &&
+           pad_ff_.last_update_s() == t_last_vision_ && t_last_vision_ - t_ff_start_ >= p_.feedforward_accel_tau_s &&
            pad_ff_.acceleration().allFinite();
   }
 
@@ -736,6 +751,7 @@ class LandingController {
     }
     // the pad horizontally
     tel_.sway_coasting = false;
+    tel_.feedforward_track = false;
     const Vec2<Scalar> p_xy = now_.p_world_m.template head<2>();
     if (have_meas_) {
       // the Singer track up to max_pad_extrapolation_s, then its mean velocity up to max_pad_follow_s
@@ -772,9 +788,10 @@ class LandingController {
                : !coasting            ? v_track
                : w_sway > Scalar(0)   ? Vec2<Scalar>(pad_v_mean_ + w_sway * (sway_v - pad_v_mean_))
                                       : pad_v_mean_;
-      pad_a_ = !ff || coasting ? Vec2<Scalar>::Zero()
-               : feedforward_track_current(t_last) ? pad_ff_.acceleration_at(t_pred)
-                                                   : pad_.acceleration_at(t_pred);
+      tel_.feedforward_track = ff && !coasting && feedforward_track_current();
+      pad_a_ = !ff || coasting          ? Vec2<Scalar>::Zero()
+               : tel_.feedforward_track ? pad_ff_.acceleration_at(t_pred)
+                                        : pad_.acceleration_at(t_pred);
       e_xy_ = pad_xy_ - p_xy;
     } else {
       pad_xy_ = p_xy;
@@ -1274,6 +1291,7 @@ class LandingController {
   VehicleHistory<Scalar> history_;
   PadTracker<Scalar> pad_;
   PadTracker<Scalar> pad_ff_;  ///< the acceleration fed forward (Params::feedforward_accel_sd_mps2)
+  TimeS t_ff_start_ = 0;       ///< exposure of pad_ff_'s first measurement since its (re)start
   HeaveFilter<Scalar> heave_;
   HeaveFilter<Scalar> heave_now_;
   DeckPredictor<Scalar> deck_;

@@ -252,9 +252,12 @@ struct LandingParams {
   Scalar pad_mean_velocity_tau_s = Scalar(8.0);
   /// m/s, the pad velocity is fed forward only once its sd is under this.
   Scalar feedforward_max_velocity_sd_mps = Scalar(0.25);
-  /// m/s^2 and s: the pad acceleration fed forward (velocity_feedforward) comes from a second, more
-  /// agile Singer track (pad_tracker with these two values) that takes every measurement the main
-  /// track accepts and restarts with it; the main track (its gate, position and velocity) is unchanged.
+  /// m/s^2, sd of the pad acceleration in a second, more agile Singer track (pad_tracker's settings
+  /// with this and feedforward_accel_tau_s) that gives the acceleration fed forward
+  /// (velocity_feedforward): it takes every measurement the main track's gate lets through and
+  /// restarts when the main track restarts, and is fed forward once it has had feedforward_accel_tau_s
+  /// of measurements since (the main track's acceleration until then); the main track (its gate,
+  /// position and velocity) is unchanged.
   /// The autopilot's position loop (PX4: MPC_XY_P 0.95/s, MPC_XY_VEL_P_ACC 1.8/s) follows the pad's
   /// wave-frequency surge and sway on the feed-forward alone, and the main track's acceleration lags
   /// the pad's by ~0.3 s: 0.46 m/s^2 rms error of the true 0.70 in Compensation at sea state 3, 0.54 of
@@ -262,6 +265,7 @@ struct LandingParams {
   /// its final descent: at sea state 4 Compensation timed out (40 s) over and over before. An sd of 0:
   /// the main track's acceleration is fed forward (the second track is not run).
   Scalar feedforward_accel_sd_mps2 = Scalar(3.0);
+  /// s, correlation time of that track's acceleration (in [0.01, 100]).
   Scalar feedforward_accel_tau_s = Scalar(1.5);
   Scalar vision_height_sd_floor_m = Scalar(0.02);  ///< m, floor of the vision height sd fed to the heave filter
   Scalar land_detector_timeout_s = Scalar(0.5);    ///< s, a contact flag older than this is dropped

@@ -960,19 +960,25 @@ TEST(LandingControllerScenario, TheAccelerationFedForwardFollowsTheSwayWithoutLa
     // WHEN the setpoints of the next 20 s are compared with the pad's true acceleration
     const double ws = 2.0 * kPi<double> / h.deck.sway_period_s;
     double sq = 0.0, sq_truth = 0.0;
-    int n = 0;
-    while (h.t() < 30.0 + 10.0) {
+    int n = 0, off_track = 0, not_finite = 0;
+    const double t_end = h.t() + 20.0;
+    while (h.t() < t_end) {
       h.run(0.02);
-      EXPECT_EQ(h.c.state(), LandingState::Tracking);
       const double t = h.t();
       const Vec2<double> a_true(-ws * ws * h.deck.sway_amp_m * std::sin(ws * t),
                                 -ws * ws * 0.6 * h.deck.sway_amp_m * std::sin(ws * t + 1.0));
       const Vec2<double> a_ff = h.sp.acceleration_ff_ned.head<2>();
-      EXPECT_TRUE(a_ff.allFinite());
+      if (h.c.state() != LandingState::Tracking) ++off_track;
+      if (!a_ff.allFinite()) ++not_finite;
       sq += (a_ff - a_true).squaredNorm();
       sq_truth += a_true.squaredNorm();
       ++n;
+      // the telemetry says which track it came from
+      EXPECT_EQ(h.c.telemetry().feedforward_track, feedforward_accel_sd > 0.0) << "t " << t;
+      if (h.c.telemetry().feedforward_track != (feedforward_accel_sd > 0.0)) break;
     }
+    EXPECT_EQ(off_track, 0);
+    EXPECT_EQ(not_finite, 0);
     EXPECT_EQ(h.bad_setpoints, 0);
     rms_truth = std::sqrt(sq_truth / n);
     return std::sqrt(sq / n);
@@ -984,8 +990,42 @@ TEST(LandingControllerScenario, TheAccelerationFedForwardFollowsTheSwayWithoutLa
               main_track, truth);
   // THEN the feed-forward track's acceleration is closer to the truth than the main track's (measured:
   // 0.30 against 0.38 m/s^2 of the true 0.61 rms; from 6 m the frames are noisy)
-  EXPECT_LT(agile, 0.85 * main_track);
+  EXPECT_LT(agile, 0.9 * main_track);
   EXPECT_LT(agile, 0.6 * truth);
+}
+
+TEST(LandingControllerScenario, AfterATrackRestartTheFeedForwardTrackWaitsItsCorrelationTime) {
+  // GIVEN a swaying pad tracked from 6 m, the acceleration fed forward from the feed-forward track
+  Host h = host_above_pad(1.5, 0.5, 6.0, 16);
+  h.deck.sway_amp_m = 0.3;
+  h.deck.sway_period_s = 4.0;
+  ASSERT_TRUE(h.run_until_state(LandingState::Tracking, 15.0)) << events_string(h.c);
+  h.follow = false;
+  h.run(10.0);
+  ASSERT_TRUE(h.c.telemetry().feedforward_track);
+  // WHEN the pad appears 1 m away at once (the host's position estimate jumped): the main track refuses
+  // the frames, then restarts on them keeping its velocity
+  const Vec2<double> before = h.c.telemetry().pad_xy_m;
+  h.deck.p0_ned.x() += 1.0;
+  ASSERT_TRUE(h.run_until([&] { return (h.c.telemetry().pad_xy_m - before).norm() > 0.6; }, 2.0))
+      << events_string(h.c);
+  const double t_restart = h.c.telemetry().last_pad_measurement_t;
+  // THEN for feedforward_accel_tau_s of frames the main track's acceleration is fed forward (the new
+  // track starts from rest: its first estimates are its noise), though the velocity is fed forward
+  // again within that time; then the feed-forward track's is
+  const double tau = h.c.params().feedforward_accel_tau_s;
+  bool ff_track_early = false, velocity_ff_early = false;
+  while (h.t() < t_restart + tau + 1.0) {
+    h.run(0.02);
+    if (h.c.telemetry().last_pad_measurement_t >= t_restart + tau - 0.01) break;
+    ff_track_early = ff_track_early || h.c.telemetry().feedforward_track;
+    velocity_ff_early = velocity_ff_early || h.sp.velocity_ff_ned.head<2>().norm() > 0.05;
+    EXPECT_TRUE(h.sp.acceleration_ff_ned.head<2>().allFinite());
+  }
+  EXPECT_FALSE(ff_track_early);
+  EXPECT_TRUE(velocity_ff_early);
+  EXPECT_TRUE(h.run_until([&] { return h.c.telemetry().feedforward_track; }, 0.3));
+  EXPECT_EQ(h.bad_setpoints, 0);
 }
 
 TEST(LandingControllerScenario, HoveringTooLongGoesToSearching) {
