@@ -619,11 +619,10 @@ class LandingController {
     if (pad_ff_.update(m) == Status::Reinitialized) t_ff_start_ = m.t_exposure;
   }
   // The feed-forward track holds the last accepted measurement, has had feedforward_accel_tau_s of them
-  // since its start, and its acceleration is finite.
+  // since its start, and its acceleration is finite (switched off, it is never fed: never initialised).
   [[nodiscard]] bool feedforward_track_current() const noexcept {
-    return p_.feedforward_accel_sd_mps2 > Scalar(0) && pad_ff_.initialised() &&
-           pad_ff_.last_update_s() == t_last_vision_ && t_last_vision_ - t_ff_start_ >= p_.feedforward_accel_tau_s &&
-           pad_ff_.acceleration().allFinite();
+    return pad_ff_.initialised() && pad_ff_.last_update_s() == t_last_vision_ &&
+           t_last_vision_ - t_ff_start_ >= p_.feedforward_accel_tau_s && pad_ff_.acceleration().allFinite();
   }
 
   // The sway predictors run with the deck predictor's settings, but a vision gap of up to 5 s does not

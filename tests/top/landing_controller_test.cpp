@@ -945,18 +945,25 @@ TEST(LandingControllerScenario, APadLostFromViewIsFollowedOnItsSway) {
   EXPECT_GT(off, 2.0 * on) << "on: " << on;
 }
 
+/// A pad swaying 0.3 m along x and 0.18 m along y with a 4 s period (0.74 m/s^2 of acceleration at its
+/// peak), tracked for 10 s by a vehicle held still 6 m above it.
+Host host_tracking_a_swaying_pad(const Params& params) {
+  Host h = host_above_pad(1.5, 0.5, 6.0, 16, params);
+  h.deck.sway_amp_m = 0.3;
+  h.deck.sway_period_s = 4.0;
+  EXPECT_TRUE(h.run_until_state(LandingState::Tracking, 15.0)) << events_string(h.c);
+  h.follow = false;
+  h.run(10.0);
+  return h;
+}
+
 TEST(LandingControllerScenario, TheAccelerationFedForwardFollowsTheSwayWithoutLag) {
   // GIVEN a pad swaying 0.3 m along x and 0.18 m along y with a 4 s period (0.74 m/s^2 of acceleration
   // at its peak), tracked by a vehicle held still 6 m above it
   const auto ff_error = [](double feedforward_accel_sd, double& rms_truth) {
     Params params;
     params.feedforward_accel_sd_mps2 = feedforward_accel_sd;
-    Host h = host_above_pad(1.5, 0.5, 6.0, 16, params);
-    h.deck.sway_amp_m = 0.3;
-    h.deck.sway_period_s = 4.0;
-    EXPECT_TRUE(h.run_until_state(LandingState::Tracking, 15.0)) << events_string(h.c);
-    h.follow = false;
-    h.run(10.0);
+    Host h = host_tracking_a_swaying_pad(params);
     // WHEN the setpoints of the next 20 s are compared with the pad's true acceleration
     const double ws = 2.0 * kPi<double> / h.deck.sway_period_s;
     double sq = 0.0, sq_truth = 0.0;
@@ -996,12 +1003,8 @@ TEST(LandingControllerScenario, TheAccelerationFedForwardFollowsTheSwayWithoutLa
 
 TEST(LandingControllerScenario, AfterATrackRestartTheFeedForwardTrackWaitsItsCorrelationTime) {
   // GIVEN a swaying pad tracked from 6 m, the acceleration fed forward from the feed-forward track
-  Host h = host_above_pad(1.5, 0.5, 6.0, 16);
-  h.deck.sway_amp_m = 0.3;
-  h.deck.sway_period_s = 4.0;
-  ASSERT_TRUE(h.run_until_state(LandingState::Tracking, 15.0)) << events_string(h.c);
-  h.follow = false;
-  h.run(10.0);
+  Host h = host_tracking_a_swaying_pad(Params());
+  ASSERT_EQ(h.c.state(), LandingState::Tracking);
   ASSERT_TRUE(h.c.telemetry().feedforward_track);
   // WHEN the pad appears 1 m away at once (the host's position estimate jumped): the main track refuses
   // the frames, then restarts on them keeping its velocity
