@@ -101,6 +101,30 @@ TEST(PadTracker, GatesAFalseDetectionAndReinitialisesIfThePadReallyMoved) {
   EXPECT_NEAR(tr.position_at(2.2).x(), 3.0, 1e-9);
 }
 
+TEST(PadTracker, APoseWithAWrongHeadingMovesNothingAndSeedsNoRestart) {
+  // GIVEN a track of a pad at rest at (1, 1), heading 0, seen at 20 Hz
+  PadTracker<double> tr;
+  double t = 0.0;
+  for (int i = 0; i < 40; ++i, t += 0.05) ASSERT_TRUE(accepted(tr.update(measurement(t, Vec2<double>(1, 1), 0, 0.01))));
+  // WHEN a tag's corners come in the wrong order (its pose turned by 90 deg, the pad centre carried
+  // 0.1 m along the tag's lever arm: inside the position gate)
+  const Vec2<double> flipped(1.05, 1.08);
+  EXPECT_EQ(tr.update(measurement(t, flipped, 1.57, 0.01)), Status::GateRejected);
+  // THEN nothing moved, and the position's rejection run did not advance
+  EXPECT_NEAR(tr.position_at(t).x(), 1.0, 0.005);
+  EXPECT_NEAR(tr.yaw_at(t), 0.0, 0.01);
+  EXPECT_EQ(tr.consecutive_yaw_rejections(), 1);
+  // WHEN the pad is then seen 2 m away four times (a jump of the host's estimate, say), a flipped frame
+  // of it comes fifth and a true one sixth
+  for (int i = 0; i < 4; ++i) ASSERT_EQ(tr.update(measurement(t += 0.05, Vec2<double>(3, 1), 0, 0.01)), Status::GateRejected);
+  EXPECT_EQ(tr.update(measurement(t += 0.05, Vec2<double>(3.1, 1.1), 1.57, 0.01)), Status::GateRejected);
+  // THEN the restart comes on the true one, not on the flipped one
+  EXPECT_EQ(tr.update(measurement(t += 0.05, Vec2<double>(3, 1), 0, 0.01)), Status::Reinitialized);
+  EXPECT_NEAR(tr.position_at(t).x(), 3.0, 1e-9);
+  EXPECT_NEAR(tr.position_at(t).y(), 1.0, 1e-9);
+  EXPECT_NEAR(tr.yaw_at(t), 0.0, 1e-9);
+}
+
 TEST(PadTracker, AYawRateFromOneWrongHeadingIsUndoneByTheHeadingsThatFollow) {
   // GIVEN a track whose last heading (0.45 rad off) came 1.45 s after the one before: its yaw sd
   // has grown enough for the gate to take it, and the kick leaves a yaw rate of ~0.3 rad/s
@@ -122,7 +146,8 @@ TEST(PadTracker, AYawRateFromOneWrongHeadingIsUndoneByTheHeadingsThatFollow) {
   int worst_run = 0;
   for (int i = 0; i < 60; ++i) {
     t += 0.05;
-    ASSERT_TRUE(accepted(tr.update(measurement(t, p, 0.0, 0.02))));
+    const Status s = tr.update(measurement(t, p, 0.0, 0.02));
+    ASSERT_TRUE(accepted(s) || (s == Status::GateRejected && tr.consecutive_yaw_rejections() > 0)) << to_string(s);
     worst_run = std::max(worst_run, tr.consecutive_yaw_rejections());
   }
   // THEN the gate refused at most reinit_after - 1 in a row, and the track holds the heading, not turning

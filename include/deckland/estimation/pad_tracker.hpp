@@ -93,9 +93,11 @@ class PadTracker {
   /// negative variance would turn the gate's NIS negative and pass anything),
   /// TimeOutOfOrder or TimeRepeated; InvalidArgument also for a horizontal
   /// position beyond kMaxPositionM or a variance beyond kMaxVarianceM2. The heading has its own gate (1 dof,
-  /// 99.9 %) inside an accepted position update: a refused heading leaves the
-  /// yaw predicted, and the reinit_after-th refusal in a row restarts the yaw
-  /// on the measured heading (consecutive_yaw_rejections()).
+  /// 99.9 %), checked first: a refused heading refuses the whole pose
+  /// (GateRejected; the position's rejection count is not advanced, so a
+  /// wrong pose is never the seed of a restart), and the reinit_after-th
+  /// refusal in a row restarts the yaw on the measured heading and lets the
+  /// position through (consecutive_yaw_rejections()).
   [[nodiscard]] Status update(const PadInWorld<Scalar>& m) noexcept {
     if (!params_ok_) return Status::InvalidParams;
     if (!std::isfinite(m.t_exposure)) return Status::TimeNonFinite;
@@ -123,6 +125,17 @@ class PadTracker {
     }
     predict(Scalar(m.t_exposure - t_));
     t_ = m.t_exposure;
+    // The heading first: a pose whose heading the gate refuses is wrong as a whole (a tag's
+    // corners in the wrong order turn it by 90 deg and carry the pad centre along the tag's
+    // lever arm), so it moves nothing and is no seed for a restart. The reinit_after-th refusal
+    // in a row restarts the yaw on it and lets its position through.
+    const Scalar y_innov = wrap_angle<Scalar>(m.pad_yaw_rad - yaw_);
+    const Scalar s_yaw = Py_(0, 0) + p_.yaw_sd_rad * p_.yaw_sd_rad;
+    const bool heading_ok = y_innov * y_innov / s_yaw <= Scalar(10.8);  // 1 dof, 99.9 %
+    if (!heading_ok && yaw_rejections_ + 1 < p_.reinit_after) {
+      ++yaw_rejections_;
+      return Status::GateRejected;
+    }
     Eigen::Matrix<Scalar, 2, 6> H = Eigen::Matrix<Scalar, 2, 6>::Zero();
     H(0, 0) = H(1, 1) = Scalar(1);
     const Vec2<Scalar> innov = z - x_.template head<2>();
@@ -150,9 +163,7 @@ class PadTracker {
     P_ = I_KH * P_ * I_KH.transpose() + K * R * K.transpose();  // Joseph form
     symmetrize(P_);
     // yaw (wrapped innovation)
-    const Scalar y_innov = wrap_angle<Scalar>(m.pad_yaw_rad - yaw_);
-    const Scalar s_yaw = Py_(0, 0) + p_.yaw_sd_rad * p_.yaw_sd_rad;
-    if (y_innov * y_innov / s_yaw <= Scalar(10.8)) {  // 1 dof, 99.9 %
+    if (heading_ok) {
       yaw_rejections_ = 0;
       const Vec2<Scalar> Ky = Py_.col(0) / s_yaw;
       yaw_ = wrap_angle<Scalar>(yaw_ + Ky(0) * y_innov);
@@ -160,7 +171,7 @@ class PadTracker {
       const Mat2<Scalar> IKH = Mat2<Scalar>::Identity() - Ky * Vec2<Scalar>(1, 0).transpose();
       Py_ = IKH * Py_ * IKH.transpose() + Ky * Ky.transpose() * (p_.yaw_sd_rad * p_.yaw_sd_rad);
       symmetrize(Py_);
-    } else if (++yaw_rejections_ >= p_.reinit_after) {
+    } else {
       // As the position: a yaw the gate keeps refusing is the track's error, not the
       // measurements' (one wrong heading accepted after a gap can leave a yaw rate that
       // carries the track away, and a gate alone would then refuse every true heading).
