@@ -302,6 +302,7 @@ TEST(HeaveFilter, InvalidParamsAreNamedAndRefused) {
       {[](HeaveFilterParams<double>& q) { q.reinit_consistency_rate_mps = nan_d(); }, "reinit_consistency_rate_mps"},
       {[](HeaveFilterParams<double>& q) { q.reinit_consistency_sd = -1.0; }, "reinit_consistency_sd"},
       {[](HeaveFilterParams<double>& q) { q.reinit_cross_source_s = 61.0; }, "reinit_cross_source_s"},
+      {[](HeaveFilterParams<double>& q) { q.range_jump_sd = nan_d(); }, "range_jump_sd"},
       {[](HeaveFilterParams<double>& q) { q.max_gap_s = inf_d(); }, "max_gap_s"},
       {[](HeaveFilterParams<double>& q) { q.accel_timeout_s = -1.0; }, "accel_timeout_s"},
       {[](HeaveFilterParams<double>& q) { q.accel_noise_psd = nan_d(); }, "accel_noise_psd"},
@@ -505,6 +506,29 @@ TEST(HeaveFilter, ASpikeInsideTheGateIsRejectedAsAJumpFromThePreviousReading) {
   ++k;
   EXPECT_EQ(f.update_range(k / 30.0, 0.5, 0.0), Status::Ok);
   EXPECT_NEAR(f.d_m(), 0.5, 0.01);
+}
+
+TEST(HeaveFilter, TheJumpToleranceAllowsForTheNoiseOfFarReadings) {
+  // GIVEN readings of a steady distance at 30 Hz with the noise the filter's model gives them
+  // (range_sd_m, growing by range_sd_growth_beyond_trusted per metre beyond the trusted 0.75 m:
+  // 1 cm near the deck, 7.8 cm at 3 m, as the simulated sensor has)
+  const auto jump_fraction = [](double distance_m) {
+    HeaveFilter<double> f;
+    const HeaveFilterParams<double>& q = f.params();
+    const double sd = q.range_sd_m + q.range_sd_growth_beyond_trusted * std::max(0.0, distance_m - q.range_trusted_max_m);
+    sim::Rng rng(11);
+    const int n = 3000;
+    for (int k = 0; k < n; ++k) static_cast<void>(f.update_range(k / 30.0, rng.normal(distance_m, sd), 0.0));
+    return static_cast<double>(f.counters().range_jumps) / n;
+  };
+  // WHEN they are fed to the filter
+  const double at_0p5 = jump_fraction(0.5), at_1p5 = jump_fraction(1.5), at_3 = jump_fraction(3.0);
+  std::printf("readings refused as jumps: 0.5 m %.4f, 1.5 m %.4f, 3 m %.4f\n", at_0p5, at_1p5, at_3);
+  // THEN hardly any is refused as a jump, near or far (a fixed 0.1 m tolerance refused 23 % at 3 m,
+  // where two readings differ by 11 cm sd)
+  EXPECT_LT(at_0p5, 0.001);
+  EXPECT_LT(at_1p5, 0.005);
+  EXPECT_LT(at_3, 0.005);
 }
 
 TYPED_TEST(HeaveFilterTyped, IrregularTimeSteps) {

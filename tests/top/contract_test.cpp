@@ -2220,6 +2220,7 @@ TEST(Contract, ParamsLandingValidateNamesGroupField) {
       {[](P& p) { p.blind_hold_after_s = kNaN; }, "blind_hold_after_s"},
       {[](P& p) { p.heave.range_jump_m = -0.1; }, "heave.range_jump_m"},
       {[](P& p) { p.heave.range_jump_rate_mps = kNaN; }, "heave.range_jump_rate_mps"},
+      {[](P& p) { p.heave.range_jump_sd = -1.0; }, "heave.range_jump_sd"},
       {[](P& p) { p.final_descent_max_vision_age_s = 0.0; }, "final_descent_max_vision_age_s"},
       {[](P& p) { p.final_descent_max_vision_age_s = kInf; }, "final_descent_max_vision_age_s"},
       {[](P& p) { p.max_touchdown_wait_s = -1.0; }, "max_touchdown_wait_s"},

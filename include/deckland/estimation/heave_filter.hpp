@@ -113,6 +113,10 @@ struct HeaveFilterParams {
   /// relative at most: 0.05 m per reading, half of range_jump_m). 0: off (the paper).
   Scalar range_jump_m = Scalar(0.1);
   Scalar range_jump_rate_mps = Scalar(1.0);
+  /// The jump tolerance also grows by this many sds of the two readings' difference, counting the noise
+  /// beyond the trusted range only (range_sd_growth_beyond_trusted): inside it nothing changes, beyond it
+  /// two readings of a steady distance differ by 11 cm sd at 3 m, and a fixed 0.1 m refused 21 % of them.
+  Scalar range_jump_sd = Scalar(3);
   TimeS max_gap_s = 1.0;                          ///< s, with no accepted measurement for longer, the state is dropped
                                                   ///< (TimeGap) and the next measurement re-initialises
 
@@ -171,6 +175,7 @@ struct HeaveFilterParams {
       return "reinit_cross_source_s";
     if (!in(range_jump_m, Scalar(0), Scalar(100))) return "range_jump_m";
     if (!in(range_jump_rate_mps, Scalar(0), Scalar(100))) return "range_jump_rate_mps";
+    if (!in(range_jump_sd, Scalar(0), Scalar(100))) return "range_jump_sd";
     if (!pos(max_gap_s) || max_gap_s > 60.0) return "max_gap_s";  // bounds the propagation loop
     if (!nonneg(accel_timeout_s)) return "accel_timeout_s";
     if (!nonneg(accel_noise_psd) || accel_noise_psd > Scalar(1e3)) return "accel_noise_psd";
@@ -494,12 +499,19 @@ class HeaveFilter {
     return std::abs(z - run.last_z) <= tol;
   }
 
-  /// A usable reading at t further than range_jump_m + range_jump_rate_mps * dt from the previous usable
-  /// one (stamped t_range_stamp_), when the check is on.
+  /// A usable reading at t further than range_jump_m + range_jump_rate_mps * dt (+ range_jump_sd sds of
+  /// the two readings' noise beyond the trusted range) from the previous usable one (stamped
+  /// t_range_stamp_), when the check is on.
   [[nodiscard]] bool is_jump(TimeS t, Scalar range_m) const noexcept {
     if (!(params_.range_jump_m > Scalar(0)) || std::isnan(prev_range_m_) || std::isnan(t_range_stamp_)) return false;
-    const Scalar tol = params_.range_jump_m + params_.range_jump_rate_mps * static_cast<Scalar>(t - t_range_stamp_);
+    const Scalar g0 = far_sd(prev_range_m_), g1 = far_sd(range_m);
+    const Scalar tol = params_.range_jump_m + params_.range_jump_rate_mps * static_cast<Scalar>(t - t_range_stamp_) +
+                       params_.range_jump_sd * std::sqrt(g0 * g0 + g1 * g1);
     return !(std::abs(range_m - prev_range_m_) <= tol);
+  }
+  /// The part of a reading's noise sd that grows beyond the trusted range (0 inside it).
+  [[nodiscard]] Scalar far_sd(Scalar range_m) const noexcept {
+    return params_.range_sd_growth_beyond_trusted * std::max(range_m - params_.range_trusted_max_m, Scalar(0));
   }
   Status invalid(Status s) noexcept {
     ++counters_.invalid_inputs;
