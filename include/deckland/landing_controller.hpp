@@ -596,7 +596,8 @@ class LandingController {
 
   // The feed-forward track (Params::feedforward_accel_sd_mps2): the pad tracker's settings with a more
   // agile acceleration (when the sd is 0 the track is not run), and no gate of its own: the main
-  // track's gate decides what it sees.
+  // track's gates decide what it sees (it is fed the main track's heading: its own heading gate
+  // never refuses).
   static PadTrackerParams<Scalar> feedforward_tracker_params(const Params& p) noexcept {
     PadTrackerParams<Scalar> q = p.pad_tracker;
     if (p.feedforward_accel_sd_mps2 > Scalar(0)) {
@@ -615,8 +616,12 @@ class LandingController {
     if (!(p_.feedforward_accel_sd_mps2 > Scalar(0)) || !p_.velocity_feedforward) return;
     if (track_status != Status::Ok && track_status != Status::Reinitialized) return;
     if (track_status == Status::Reinitialized) pad_ff_.reset();
+    // with the main track's heading (its own would refuse the whole pose while it lags a heading
+    // the main track just restarted on; only its acceleration is used)
+    PadInWorld<Scalar> m_ff = m;
+    m_ff.pad_yaw_rad = pad_.yaw_at(m.t_exposure);
     // (its own restart: the main track's clock moved on through frames it refused, past max_gap_s)
-    if (pad_ff_.update(m) == Status::Reinitialized) t_ff_start_ = m.t_exposure;
+    if (pad_ff_.update(m_ff) == Status::Reinitialized) t_ff_start_ = m.t_exposure;
   }
   // The feed-forward track holds the last accepted measurement, has had feedforward_accel_tau_s of them
   // since its start, and its acceleration is finite (switched off, it is never fed: never initialised).

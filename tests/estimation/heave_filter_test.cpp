@@ -524,11 +524,23 @@ TEST(HeaveFilter, TheJumpToleranceAllowsForTheNoiseOfFarReadings) {
   // WHEN they are fed to the filter
   const double at_0p5 = jump_fraction(0.5), at_1p5 = jump_fraction(1.5), at_3 = jump_fraction(3.0);
   std::printf("readings refused as jumps: 0.5 m %.4f, 1.5 m %.4f, 3 m %.4f\n", at_0p5, at_1p5, at_3);
-  // THEN hardly any is refused as a jump, near or far (a fixed 0.1 m tolerance refused 23 % at 3 m,
+  // THEN hardly any is refused as a jump, near or far (a fixed 0.1 m tolerance refused 21 % at 3 m,
   // where two readings differ by 11 cm sd)
   EXPECT_LT(at_0p5, 0.001);
   EXPECT_LT(at_1p5, 0.005);
   EXPECT_LT(at_3, 0.005);
+  // AND a far spike is still one: 1.5 m off a steady 3 m, or 0.25 m off within the trusted range
+  HeaveFilter<double> far, near;
+  for (int k = 0; k < 30; ++k) {
+    ASSERT_EQ(far.update_range(k / 30.0, 3.0, 0.0), Status::Ok);
+    ASSERT_EQ(near.update_range(k / 30.0, 0.5, 0.0), Status::Ok);
+  }
+  const auto jumps = [](const HeaveFilter<double>& f) { return f.counters().range_jumps; };
+  const auto far_before = jumps(far), near_before = jumps(near);
+  EXPECT_EQ(far.update_range(1.0, 1.5, 0.0), Status::GateRejected);
+  EXPECT_EQ(jumps(far), far_before + 1);
+  EXPECT_EQ(near.update_range(1.0, 0.25, 0.0), Status::GateRejected);
+  EXPECT_EQ(jumps(near), near_before + 1);
 }
 
 TYPED_TEST(HeaveFilterTyped, IrregularTimeSteps) {

@@ -107,11 +107,17 @@ TEST(PadTracker, APoseWithAWrongHeadingMovesNothingAndSeedsNoRestart) {
   double t = 0.0;
   for (int i = 0; i < 40; ++i, t += 0.05) ASSERT_TRUE(accepted(tr.update(measurement(t, Vec2<double>(1, 1), 0, 0.01))));
   // WHEN a tag's corners come in the wrong order (its pose turned by 90 deg, the pad centre carried
-  // 0.1 m along the tag's lever arm: inside the position gate)
-  const Vec2<double> flipped(1.05, 1.08);
+  // 3.6 cm along the tag's lever arm: inside the position gate, which would take it with its heading right)
+  const Vec2<double> flipped(1.03, 1.02);
+  {
+    PadTracker<double> right_heading = tr;
+    ASSERT_EQ(right_heading.update(measurement(t, flipped, 0.0, 0.01)), Status::Ok);
+    ASSERT_GT(right_heading.position_at(t).x(), 1.01) << "precondition: the position gate takes it";
+  }
   EXPECT_EQ(tr.update(measurement(t, flipped, 1.57, 0.01)), Status::GateRejected);
   // THEN nothing moved, and the position's rejection run did not advance
-  EXPECT_NEAR(tr.position_at(t).x(), 1.0, 0.005);
+  EXPECT_NEAR(tr.position_at(t).x(), 1.0, 0.003);
+  EXPECT_NEAR(tr.position_at(t).y(), 1.0, 0.003);
   EXPECT_NEAR(tr.yaw_at(t), 0.0, 0.01);
   EXPECT_EQ(tr.consecutive_yaw_rejections(), 1);
   // WHEN the pad is then seen 2 m away four times (a jump of the host's estimate, say), a flipped frame
@@ -123,6 +129,46 @@ TEST(PadTracker, APoseWithAWrongHeadingMovesNothingAndSeedsNoRestart) {
   EXPECT_NEAR(tr.position_at(t).x(), 3.0, 1e-9);
   EXPECT_NEAR(tr.position_at(t).y(), 1.0, 1e-9);
   EXPECT_NEAR(tr.yaw_at(t), 0.0, 1e-9);
+}
+
+TEST(PadTracker, FlippedFramesAmongTheTrueOnesNeverSeedTheRestart) {
+  // GIVEN a track of a pad at rest at (1, 1), heading 0
+  PadTracker<double> tr;
+  double t = 0.0;
+  for (int i = 0; i < 40; ++i, t += 0.05) ASSERT_TRUE(accepted(tr.update(measurement(t, Vec2<double>(1, 1), 0, 0.01))));
+  // WHEN the pad is seen 2 m away (a jump of the host's estimate), every true frame after a flipped one
+  for (int i = 0; i < 4; ++i) {
+    ASSERT_EQ(tr.update(measurement(t += 0.05, Vec2<double>(3.1, 1.1), 1.57, 0.01)), Status::GateRejected);
+    ASSERT_EQ(tr.update(measurement(t += 0.05, Vec2<double>(3, 1), 0, 0.01)), Status::GateRejected);
+    // (a heading the gate takes ends the run of heading refusals, whatever the position gate says)
+    ASSERT_EQ(tr.consecutive_yaw_rejections(), 0);
+  }
+  // THEN a fifth flipped frame is refused, and the restart comes on the fifth true one
+  EXPECT_EQ(tr.update(measurement(t += 0.05, Vec2<double>(3.1, 1.1), 1.57, 0.01)), Status::GateRejected);
+  EXPECT_EQ(tr.update(measurement(t += 0.05, Vec2<double>(3, 1), 0, 0.01)), Status::Reinitialized);
+  EXPECT_NEAR(tr.position_at(t).x(), 3.0, 1e-9);
+  EXPECT_NEAR(tr.position_at(t).y(), 1.0, 1e-9);
+  EXPECT_NEAR(tr.yaw_at(t), 0.0, 1e-9);
+}
+
+TEST(PadTracker, AJumpOfHeadingAndPositionTogetherRestartsTheTrack) {
+  // GIVEN a track of a pad at rest at (1, 1), heading 0
+  PadTracker<double> tr;
+  double t = 0.0;
+  for (int i = 0; i < 40; ++i, t += 0.05) ASSERT_TRUE(accepted(tr.update(measurement(t, Vec2<double>(1, 1), 0, 0.01))));
+  // WHEN heading and position jump together (the host's own yaw estimate jumped by 0.5 rad)
+  const int n = tr.params().reinit_after;
+  int frames = 0;
+  Status s = Status::GateRejected;
+  while (s != Status::Reinitialized && frames < 4 * n) {
+    s = tr.update(measurement(t += 0.05, Vec2<double>(1.5, 0.3), 0.5, 0.01));
+    ++frames;
+  }
+  // THEN the track restarts on them after 2 reinit_after - 1 frames (it cannot lock itself out)
+  EXPECT_EQ(s, Status::Reinitialized);
+  EXPECT_EQ(frames, 2 * n - 1);
+  EXPECT_NEAR(tr.position_at(t).x(), 1.5, 1e-9);
+  EXPECT_NEAR(tr.yaw_at(t), 0.5, 1e-9);
 }
 
 TEST(PadTracker, AYawRateFromOneWrongHeadingIsUndoneByTheHeadingsThatFollow) {

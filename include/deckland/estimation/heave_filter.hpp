@@ -116,6 +116,7 @@ struct HeaveFilterParams {
   /// The jump tolerance also grows by this many sds of the two readings' difference, counting the noise
   /// beyond the trusted range only (range_sd_growth_beyond_trusted): inside it nothing changes, beyond it
   /// two readings of a steady distance differ by 11 cm sd at 3 m, and a fixed 0.1 m refused 21 % of them.
+  /// (No effect with the check off, range_jump_m = 0.)
   Scalar range_jump_sd = Scalar(3);
   TimeS max_gap_s = 1.0;                          ///< s, with no accepted measurement for longer, the state is dropped
                                                   ///< (TimeGap) and the next measurement re-initialises

@@ -95,9 +95,12 @@ class PadTracker {
   /// position beyond kMaxPositionM or a variance beyond kMaxVarianceM2. The heading has its own gate (1 dof,
   /// 99.9 %), checked first: a refused heading refuses the whole pose
   /// (GateRejected; the position's rejection count is not advanced, so a
-  /// wrong pose is never the seed of a restart), and the reinit_after-th
-  /// refusal in a row restarts the yaw on the measured heading and lets the
-  /// position through (consecutive_yaw_rejections()).
+  /// pose with a wrong heading seeds no restart unless reinit_after headings
+  /// in a row were refused). The reinit_after-th refusal in a row goes on to
+  /// the position gate: taken there, the yaw restarts on its heading; refused,
+  /// it counts as a position rejection (a jump of both, e.g. of the host's
+  /// own yaw, restarts after 2 reinit_after - 1 frames). A heading the gate
+  /// takes ends the run (consecutive_yaw_rejections()).
   [[nodiscard]] Status update(const PadInWorld<Scalar>& m) noexcept {
     if (!params_ok_) return Status::InvalidParams;
     if (!std::isfinite(m.t_exposure)) return Status::TimeNonFinite;
@@ -127,12 +130,15 @@ class PadTracker {
     t_ = m.t_exposure;
     // The heading first: a pose whose heading the gate refuses is wrong as a whole (a tag's
     // corners in the wrong order turn it by 90 deg and carry the pad centre along the tag's
-    // lever arm), so it moves nothing and is no seed for a restart. The reinit_after-th refusal
-    // in a row restarts the yaw on it and lets its position through.
+    // lever arm), so it moves nothing and is no seed for a restart. A heading the gate takes ends
+    // the run of refusals, whatever the position gate then says; the reinit_after-th refusal in a
+    // row goes on to the position gate (the heading track is then the one in doubt).
     const Scalar y_innov = wrap_angle<Scalar>(m.pad_yaw_rad - yaw_);
     const Scalar s_yaw = Py_(0, 0) + p_.yaw_sd_rad * p_.yaw_sd_rad;
     const bool heading_ok = y_innov * y_innov / s_yaw <= Scalar(10.8);  // 1 dof, 99.9 %
-    if (!heading_ok && yaw_rejections_ + 1 < p_.reinit_after) {
+    if (heading_ok) {
+      yaw_rejections_ = 0;
+    } else if (yaw_rejections_ + 1 < p_.reinit_after) {
       ++yaw_rejections_;
       return Status::GateRejected;
     }
@@ -164,7 +170,6 @@ class PadTracker {
     symmetrize(P_);
     // yaw (wrapped innovation)
     if (heading_ok) {
-      yaw_rejections_ = 0;
       const Vec2<Scalar> Ky = Py_.col(0) / s_yaw;
       yaw_ = wrap_angle<Scalar>(yaw_ + Ky(0) * y_innov);
       yaw_rate_ += Ky(1) * y_innov;
