@@ -24,6 +24,15 @@ PadInWorld<double> measurement(double t, const Vec2<double>& p, double yaw, doub
   return m;
 }
 
+// A track of a pad at rest at (1, 1), heading 0, seen at 20 Hz with 1 cm noise for 2 s; t: the next stamp.
+PadTracker<double> track_of_a_pad_at_rest(double& t) {
+  PadTracker<double> tr;
+  for (int i = 0; i < 40; ++i, t += 0.05) {
+    if (!accepted(tr.update(measurement(t, Vec2<double>(1, 1), 0, 0.01)))) return PadTracker<double>{};
+  }
+  return tr;
+}
+
 TEST(PadTracker, EstimatesTheDriftVelocityOfTheVessel) {
   // GIVEN a calm-sea tuning and a pad drifting at 0.5 m/s east-north-east, yawing slowly,
   // measured at 20 Hz with 3 cm noise
@@ -103,9 +112,9 @@ TEST(PadTracker, GatesAFalseDetectionAndReinitialisesIfThePadReallyMoved) {
 
 TEST(PadTracker, APoseWithAWrongHeadingMovesNothingAndSeedsNoRestart) {
   // GIVEN a track of a pad at rest at (1, 1), heading 0, seen at 20 Hz
-  PadTracker<double> tr;
   double t = 0.0;
-  for (int i = 0; i < 40; ++i, t += 0.05) ASSERT_TRUE(accepted(tr.update(measurement(t, Vec2<double>(1, 1), 0, 0.01))));
+  PadTracker<double> tr = track_of_a_pad_at_rest(t);
+  ASSERT_TRUE(tr.initialised());
   // WHEN a tag's corners come in the wrong order (its pose turned by 90 deg, the pad centre carried
   // 3.6 cm along the tag's lever arm: inside the position gate, which would take it with its heading right)
   const Vec2<double> flipped(1.03, 1.02);
@@ -133,9 +142,9 @@ TEST(PadTracker, APoseWithAWrongHeadingMovesNothingAndSeedsNoRestart) {
 
 TEST(PadTracker, FlippedFramesAmongTheTrueOnesNeverSeedTheRestart) {
   // GIVEN a track of a pad at rest at (1, 1), heading 0
-  PadTracker<double> tr;
   double t = 0.0;
-  for (int i = 0; i < 40; ++i, t += 0.05) ASSERT_TRUE(accepted(tr.update(measurement(t, Vec2<double>(1, 1), 0, 0.01))));
+  PadTracker<double> tr = track_of_a_pad_at_rest(t);
+  ASSERT_TRUE(tr.initialised());
   // WHEN the pad is seen 2 m away (a jump of the host's estimate), every true frame after a flipped one
   for (int i = 0; i < 4; ++i) {
     ASSERT_EQ(tr.update(measurement(t += 0.05, Vec2<double>(3.1, 1.1), 1.57, 0.01)), Status::GateRejected);
@@ -153,9 +162,9 @@ TEST(PadTracker, FlippedFramesAmongTheTrueOnesNeverSeedTheRestart) {
 
 TEST(PadTracker, AJumpOfHeadingAndPositionTogetherRestartsTheTrack) {
   // GIVEN a track of a pad at rest at (1, 1), heading 0
-  PadTracker<double> tr;
   double t = 0.0;
-  for (int i = 0; i < 40; ++i, t += 0.05) ASSERT_TRUE(accepted(tr.update(measurement(t, Vec2<double>(1, 1), 0, 0.01))));
+  PadTracker<double> tr = track_of_a_pad_at_rest(t);
+  ASSERT_TRUE(tr.initialised());
   // WHEN heading and position jump together (the host's own yaw estimate jumped by 0.5 rad)
   const int n = tr.params().reinit_after;
   int frames = 0;
