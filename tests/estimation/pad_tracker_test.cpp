@@ -110,6 +110,14 @@ TEST(PadTracker, GatesAFalseDetectionAndReinitialisesIfThePadReallyMoved) {
   EXPECT_NEAR(tr.position_at(2.2).x(), 3.0, 1e-9);
 }
 
+// The true frame of a pad 2 m away, at (3, 1) heading 0, at t: the track restarts on it, exactly.
+void expect_restart_on_the_true_frame(PadTracker<double>& tr, double t) {
+  EXPECT_EQ(tr.update(measurement(t, Vec2<double>(3, 1), 0, 0.01)), Status::Reinitialized);
+  EXPECT_NEAR(tr.position_at(t).x(), 3.0, 1e-9);
+  EXPECT_NEAR(tr.position_at(t).y(), 1.0, 1e-9);
+  EXPECT_NEAR(tr.yaw_at(t), 0.0, 1e-9);
+}
+
 TEST(PadTracker, APoseWithAWrongHeadingMovesNothingAndSeedsNoRestart) {
   // GIVEN a track of a pad at rest at (1, 1), heading 0, seen at 20 Hz
   double t = 0.0;
@@ -134,10 +142,7 @@ TEST(PadTracker, APoseWithAWrongHeadingMovesNothingAndSeedsNoRestart) {
   for (int i = 0; i < 4; ++i) ASSERT_EQ(tr.update(measurement(t += 0.05, Vec2<double>(3, 1), 0, 0.01)), Status::GateRejected);
   EXPECT_EQ(tr.update(measurement(t += 0.05, Vec2<double>(3.1, 1.1), 1.57, 0.01)), Status::GateRejected);
   // THEN the restart comes on the true one, not on the flipped one
-  EXPECT_EQ(tr.update(measurement(t += 0.05, Vec2<double>(3, 1), 0, 0.01)), Status::Reinitialized);
-  EXPECT_NEAR(tr.position_at(t).x(), 3.0, 1e-9);
-  EXPECT_NEAR(tr.position_at(t).y(), 1.0, 1e-9);
-  EXPECT_NEAR(tr.yaw_at(t), 0.0, 1e-9);
+  expect_restart_on_the_true_frame(tr, t += 0.05);
 }
 
 TEST(PadTracker, FlippedFramesAmongTheTrueOnesNeverSeedTheRestart) {
@@ -154,10 +159,7 @@ TEST(PadTracker, FlippedFramesAmongTheTrueOnesNeverSeedTheRestart) {
   }
   // THEN a fifth flipped frame is refused, and the restart comes on the fifth true one
   EXPECT_EQ(tr.update(measurement(t += 0.05, Vec2<double>(3.1, 1.1), 1.57, 0.01)), Status::GateRejected);
-  EXPECT_EQ(tr.update(measurement(t += 0.05, Vec2<double>(3, 1), 0, 0.01)), Status::Reinitialized);
-  EXPECT_NEAR(tr.position_at(t).x(), 3.0, 1e-9);
-  EXPECT_NEAR(tr.position_at(t).y(), 1.0, 1e-9);
-  EXPECT_NEAR(tr.yaw_at(t), 0.0, 1e-9);
+  expect_restart_on_the_true_frame(tr, t += 0.05);
 }
 
 TEST(PadTracker, AJumpOfHeadingAndPositionTogetherRestartsTheTrack) {

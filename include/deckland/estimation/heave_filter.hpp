@@ -368,9 +368,7 @@ class HeaveFilter {
     }
 
     const Scalar c = params_.range_tilt_model == RangeTiltModel::Boresight ? std::cos(tilt) : Scalar(1);
-    Scalar sd = params_.range_sd_m;
-    if (!trusted) sd += params_.range_sd_growth_beyond_trusted * (range_m - params_.range_trusted_max_m);
-    sd *= c;
+    const Scalar sd = (params_.range_sd_m + far_sd(range_m)) * c;
     const Status s = fuse(t, range_m * c, sd * sd, range_run_);
     t_range_stamp_ = t;
     if (accepted(s) || s == Status::TimeGap) {
