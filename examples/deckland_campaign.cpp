@@ -3,6 +3,7 @@
 //   deckland-campaign [--sea-state LIST] [--hs LIST] [--drift LIST] [--drift-dir LIST(deg)]
 //                     [--transit LIST] [--wind LIST] [--wind-max M] [--gust-max M] [--latency LIST]
 //                     [--runs N] [--seed-base N] [--controller LIST] [--faults all|none|LIST]
+//                     [--oracle off|deck|deck-measured]
 //                     [--jobs N] [--json FILE|-] [--plot FILE.png] [--quiet] [--help]
 //
 // Every cell of the grid (controller x sea state x drift x drift direction x
@@ -48,6 +49,10 @@ void usage() {
       "  --seed-base N        first seed (default 1)\n"
       "  --controller LIST    deckland, paper, baseline (default deckland)\n"
       "  --faults LIST        all, none (default) or a comma list of: %s\n"
+      "  --oracle MODE        off (default); deck: the TRUE deck vertical velocity and acceleration\n"
+      "                       fed forward in Compensation instead of the estimate; deck-measured: the\n"
+      "                       same only while the range sensor is beyond its dead zone. A diagnostic\n"
+      "                       bound on what estimation costs, not a way to land\n"
       "  --jobs N             worker threads (default: all cores)\n"
       "  --json FILE          write every run and every cell as JSON (- = stdout)\n"
       "  --plot FILE.png      heat map of the success rate per cell and touchdown scatter\n"
@@ -133,6 +138,7 @@ int main(int argc, char** argv) {
   std::uint64_t seed_base = 1;
   unsigned jobs = std::max(1u, std::thread::hardware_concurrency());
   sim::Faults faults;
+  sim::DeckOracle oracle = sim::DeckOracle::Off;
   std::string json_path, plot_path;
   bool quiet = false;
   for (int i = 1; i < argc; ++i) {
@@ -188,6 +194,8 @@ int main(int argc, char** argv) {
       }
     } else if (flag == "--faults") {
       if (!examples::parse_faults(val, faults)) fail("bad value '" + val + "' for --faults");
+    } else if (flag == "--oracle") {
+      if (!examples::parse_deck_oracle(val, oracle)) fail("bad value '" + val + "' for --oracle (off, deck, deck-measured)");
     } else if (flag == "--json") {
       json_path = val;
     } else if (flag == "--plot") {
@@ -247,6 +255,7 @@ int main(int argc, char** argv) {
       o.scenario.gust_mps = run.gust;
       o.scenario.latency_s = c.latency;
       o.scenario.faults = faults;
+      o.scenario.deck_oracle = oracle;
       run.out = examples::fly(o, [](const sim::TickRecord&) {}, [](const LandingEvent&) {});
       const std::size_t n = done.fetch_add(1) + 1;
       if (!quiet) {
@@ -264,6 +273,9 @@ int main(int argc, char** argv) {
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (!quiet) std::fprintf(stderr, "\n");
   // per cell
+  if (oracle != sim::DeckOracle::Off)
+    std::printf("deck oracle '%s': the TRUE deck vertical motion fed forward (a diagnostic bound, not a landing)\n",
+                sim::to_string(oracle));
   std::printf("%-9s %-5s %-5s %-6s %-5s %-5s %-6s | %-6s %-13s | %-4s %-4s %-4s %-4s %-4s %-4s | %-11s | %-11s | %-5s\n",
               "ctrl", "Hs", "drift", "dir", "trans", "wind", "lat", "landed", "95% interval", "land", "hard", "miss",
               "roll", "abrt", "tout", "offset p50/95", "relvz p50/95", "t p50");
@@ -301,8 +313,8 @@ int main(int argc, char** argv) {
               wall, jobs, double(work.size()) / wall, sim_time, sim_time / wall);
   // JSON
   const auto write_json = [&](std::FILE* f) {
-    std::fprintf(f, "{\"landings\":%zu,\"wall_s\":%s,\"landings_per_s\":%s,\"cells\":[", work.size(), num(wall, 2).c_str(),
-                 num(double(work.size()) / wall, 2).c_str());
+    std::fprintf(f, "{\"landings\":%zu,\"wall_s\":%s,\"landings_per_s\":%s,\"deck_oracle\":\"%s\",\"cells\":[",
+                 work.size(), num(wall, 2).c_str(), num(double(work.size()) / wall, 2).c_str(), sim::to_string(oracle));
     for (std::size_t c = 0; c < cells.size(); ++c) {
       const Cell& ce = cells[c];
       const CellStats& s = stats[c];

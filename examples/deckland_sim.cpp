@@ -4,7 +4,7 @@
 //                [--transit MPS] [--wind MPS] [--wind-dir DEG] [--gust MPS] [--latency S]
 //                [--start-offset M] [--duration S] [--controller deckland|paper|baseline]
 //                [--camera geometric|rendered] [--faults all|none|LIST] [--replay FILE]
-//                [--csv FILE] [--json] [--plot FILE.png] [--quiet] [--help]
+//                [--oracle off|deck|deck-measured] [--csv FILE] [--json] [--plot FILE.png] [--quiet] [--help]
 //
 // Defaults reproduce the paper's reported run: sea state 3, lateral drift
 // 0.21 m/s, the pad out of view at the rendezvous so the search runs.
@@ -44,6 +44,8 @@ void usage(std::FILE* f) {
                "  --camera MODE         geometric (default) or rendered (real AprilTag detector on rendered frames)\n"
                "  --faults LIST         all, none, or a comma list of: %s\n"
                "  --replay FILE         vessel telemetry CSV: t,north,east,down,roll,pitch,yaw (rad); heave added\n"
+               "  --oracle MODE         off (default), deck or deck-measured: the TRUE deck vertical motion fed\n"
+               "                        forward in Compensation (a diagnostic bound; see deckland-campaign --help)\n"
                "  --csv FILE            one row per control tick\n"
                "  --json                print the result as one JSON object on stdout\n"
                "  --plot FILE.png       draw the paper's Section 5.1 figures (needs /usr/bin/python3 + matplotlib)\n"
@@ -188,6 +190,9 @@ int main(int argc, char** argv) {
     } else if (flag == "--faults") {
       if (!examples::parse_faults(val, o.scenario.faults))
         fail("bad value '" + val + "' for --faults (all, none or a comma list of " + examples::kFaultNames + ")");
+    } else if (flag == "--oracle") {
+      if (!examples::parse_deck_oracle(val, o.scenario.deck_oracle))
+        fail("bad value '" + val + "' for --oracle (off, deck, deck-measured)");
     } else if (flag == "--replay") {
       replay_path = val;
     } else if (flag == "--csv") {
@@ -212,7 +217,7 @@ int main(int argc, char** argv) {
     std::fprintf(csv,
                  "t,state,uav_n,uav_e,uav_d,uav_vn,uav_ve,uav_vd,sp_n,sp_e,sp_d,sp_vn,sp_ve,sp_vd,deck_n,deck_e,deck_d,"
                  "deck_vn,deck_ve,deck_vd,deck_roll,deck_pitch,deck_yaw,tags_seen,range_m,rel_vz_est,rel_vz_true,"
-                 "height_est,height_true,motors_off\n");
+                 "height_est,height_true,motors_off,deck_vd_est,autopilot_vd_ff,autopilot_ad_ff,deck_oracle\n");
   }
   if (!quiet && !json) {
     std::printf("deckland-sim: seed %llu, Hs %.2f m, drift %.2f m/s, controller %s, camera %s\n",
@@ -223,14 +228,15 @@ int main(int argc, char** argv) {
     if (csv == nullptr) return;
     std::fprintf(csv,
                  "%.3f,%s,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%s,%s,%s,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.5f,%.5f,"
-                 "%.5f,%d,%s,%s,%.4f,%s,%.4f,%d\n",
+                 "%.5f,%d,%s,%s,%.4f,%s,%.4f,%d,%s,%s,%s,%d\n",
                  r.t_s, to_string(r.state), r.uav_ned.x(), r.uav_ned.y(), r.uav_ned.z(), r.uav_v_ned.x(),
                  r.uav_v_ned.y(), r.uav_v_ned.z(), r.sp_ned.x(), r.sp_ned.y(), r.sp_ned.z(),
                  num(r.sp_v_ff_ned.x(), 4).c_str(), num(r.sp_v_ff_ned.y(), 4).c_str(), num(r.sp_v_ff_ned.z(), 4).c_str(),
                  r.pad_ned.x(), r.pad_ned.y(), r.pad_ned.z(), r.pad_v_ned.x(), r.pad_v_ned.y(), r.pad_v_ned.z(),
                  r.deck_rpy.x(), r.deck_rpy.y(), r.deck_rpy.z(), r.tags_seen, num(r.range_m, 4).c_str(),
                  num(r.rel_vz_est, 4).c_str(), r.rel_vz_true, num(r.height_est, 4).c_str(), r.height_true,
-                 r.motors_off ? 1 : 0);
+                 r.motors_off ? 1 : 0, num(r.deck_vz_est, 4).c_str(), num(r.autopilot_v_ff_ned.z(), 4).c_str(),
+                 num(r.autopilot_a_ff_ned.z(), 4).c_str(), r.deck_oracle_active ? 1 : 0);
   };
   const auto on_event = [&](const LandingEvent& e) {
     if (quiet || json) return;

@@ -64,6 +64,17 @@ inline bool parse_faults(const std::string& s, sim::Faults& f) {
   }
   return true;
 }
+/// "off", "deck" or "deck-measured" (see sim::DeckOracle: a diagnostic bound, not a way to land).
+inline bool parse_deck_oracle(const std::string& s, sim::DeckOracle& o) {
+  for (sim::DeckOracle v : {sim::DeckOracle::Off, sim::DeckOracle::Vertical, sim::DeckOracle::VerticalMeasured}) {
+    if (s == sim::to_string(v)) {
+      o = v;
+      return true;
+    }
+  }
+  return false;
+}
+
 inline const char* kFaultNames =
     "vision-dropouts,false-detections,pose-flips,range-spikes,range-dropouts,latency,gnss-jump,gusts";
 

@@ -132,5 +132,60 @@ TEST(World, MotorsOffMeansFreeFall) {
   EXPECT_LT(fallen, 0.5 * g * t * t);
 }
 
+// NaN-aware equality of feed-forward components (NaN = "no feed-forward" on that axis).
+bool same_axis(double a, double b) { return std::isnan(a) ? std::isnan(b) : a == b; }
+bool same_ff(const Vec3<double>& a, const Vec3<double>& b) {
+  return same_axis(a.x(), b.x()) && same_axis(a.y(), b.y()) && same_axis(a.z(), b.z());
+}
+
+TEST(World, TheDeckOracleFeedsTheTrueDeckMotionOnlyWhereItSays) {
+  // GIVEN the paper's run at sea state 3 (seed 2), flown without the oracle, with it, and with it
+  // only where the range sensor can measure
+  Scenario sc;
+  sc.seed = 2;
+  const Flight off = fly(sc, LandingParams<double>{}, true);
+  sc.deck_oracle = DeckOracle::Vertical;
+  const Flight all = fly(sc, LandingParams<double>{}, true);
+  sc.deck_oracle = DeckOracle::VerticalMeasured;
+  const Flight measured = fly(sc, LandingParams<double>{}, true);
+  // THEN without it the autopilot gets the controller's feed-forward on every tick
+  for (const TickRecord& r : off.ticks) {
+    ASSERT_FALSE(r.deck_oracle_active) << r.t_s;
+    ASSERT_TRUE(same_ff(r.autopilot_v_ff_ned, r.sp_v_ff_ned)) << r.t_s;
+  }
+  // AND with it, in Compensation only, the controller's deck velocity is swapped for the true one and
+  // the acceleration fed forward is the true deck's; elsewhere the controller's feed-forward stands
+  int active = 0, blind_zone = 0;
+  const TickRecord* prev = nullptr;
+  for (const TickRecord& r : all.ticks) {
+    if (r.deck_oracle_active) {
+      ++active;
+      ASSERT_EQ(r.state, LandingState::Compensation) << r.t_s;
+      EXPECT_NEAR(r.autopilot_v_ff_ned.z() - r.sp_v_ff_ned.z(), r.pad_v_ned.z() - r.deck_vz_est, 1e-9) << r.t_s;
+      EXPECT_TRUE(same_axis(r.autopilot_v_ff_ned.x(), r.sp_v_ff_ned.x()) &&
+                  same_axis(r.autopilot_v_ff_ned.y(), r.sp_v_ff_ned.y()));
+      if (prev != nullptr && prev->deck_oracle_active) {
+        const double a_true = (r.pad_v_ned.z() - prev->pad_v_ned.z()) / (r.t_s - prev->t_s);
+        EXPECT_NEAR(r.autopilot_a_ff_ned.z(), a_true, 0.2) << r.t_s;
+      }
+      if (r.height_true < 0.085) ++blind_zone;
+    } else {
+      ASSERT_TRUE(same_ff(r.autopilot_v_ff_ned, r.sp_v_ff_ned)) << r.t_s;
+    }
+    prev = &r;
+  }
+  EXPECT_GT(active, 100);
+  EXPECT_GT(blind_zone, 0);  // through the range sensor's blind zone too
+  // AND with it only where measured: never with the gear inside the blind zone (dead zone 0.2 m, the
+  // sensor 0.1 m above the gear: a range beyond it is a gear height beyond 0.1 m cos(tilt))
+  int active_measured = 0;
+  for (const TickRecord& r : measured.ticks) {
+    if (!r.deck_oracle_active) continue;
+    ++active_measured;
+    EXPECT_GE(r.height_true, 0.085) << r.t_s;
+  }
+  EXPECT_GT(active_measured, 100);
+}
+
 }  // namespace
 }  // namespace deckland::sim

@@ -38,6 +38,31 @@ inline constexpr int kOutcomeCount = 6;
   return "unknown";
 }
 
+/// A diagnostic bound, never a way to land: the TRUE deck motion replaces the
+/// controller's estimate of it in what the autopilot is sent, to measure how
+/// much of a touchdown-speed figure is the estimate's and how much is the
+/// sea's. In Compensation (its approach, hold and final descent; not its
+/// back-off nor a blind hold, which hold the world height on purpose) the
+/// vertical velocity feed-forward gets the true deck velocity in place of the
+/// controller's estimate (Eq. 6; the controller's own relative part is kept)
+/// and the vertical acceleration feed-forward becomes the true deck
+/// acceleration. LandingController only (the baseline sends no deck motion);
+/// the paper's method sends no vertical feed-forward, so nothing changes.
+enum class DeckOracle : std::uint8_t {
+  Off,               ///< the controller's own estimates (every figure in the README but the bounds)
+  Vertical,          ///< the truth throughout, through the range sensor's blind zone too
+  VerticalMeasured,  ///< the truth only while the range sensor's true range is beyond its dead zone
+};
+
+[[nodiscard]] constexpr const char* to_string(DeckOracle o) noexcept {
+  switch (o) {
+    case DeckOracle::Off: return "off";
+    case DeckOracle::Vertical: return "deck";
+    case DeckOracle::VerticalMeasured: return "deck-measured";
+  }
+  return "unknown";
+}
+
 /// Faults injected during a landing (issue: reliability). All off by default.
 struct Faults {
   bool vision_dropouts = false;      ///< 0.5-3 s without any detection, at random times
@@ -84,6 +109,7 @@ struct Scenario {
   /// vertical navigation error. False: the vessel GNSS fix's down (3 m sd).
   bool host_knows_deck_height = true;
   Faults faults{};
+  DeckOracle deck_oracle = DeckOracle::Off;  ///< a diagnostic bound (see DeckOracle); Off to land
   /// Replayed vessel telemetry (t, north, east, down, roll, pitch, yaw); empty = synthetic motion.
   std::vector<TelemetrySample> replay{};
   bool replay_has_heave = false;

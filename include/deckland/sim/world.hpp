@@ -25,6 +25,7 @@
 #include <cmath>
 #include <cstddef>
 #include <limits>
+#include <type_traits>
 #include <utility>
 
 #include "deckland/core/frames.hpp"
@@ -85,6 +86,11 @@ struct TickRecord {
   double height_est = std::numeric_limits<double>::quiet_NaN();
   double height_true = 0.0;                      ///< gear above the pad surface (vertical)
   bool motors_off = false;
+  double deck_vz_est = std::numeric_limits<double>::quiet_NaN();  ///< the controller's deck velocity (NED z)
+  /// What the autopilot was sent this tick (the controller's setpoint, or the deck oracle's)
+  Vec3<double> autopilot_v_ff_ned = Vec3<double>::Constant(std::numeric_limits<double>::quiet_NaN());
+  Vec3<double> autopilot_a_ff_ned = Vec3<double>::Constant(std::numeric_limits<double>::quiet_NaN());
+  bool deck_oracle_active = false;               ///< Scenario::deck_oracle replaced the vertical feed-forward
 };
 
 struct WorldParams {
@@ -206,9 +212,12 @@ class World {
       psp.acceleration_ff_ned = sp_.acceleration_ff_ned;
       psp.yaw_rad = sp_.yaw_rad;
       psp.motors_off = sp_.motors_off;
+      apply_deck_oracle(vs, psp);
     } else {
       psp.position_ned = qs.position_ned;  // no setpoint yet: the autopilot holds
+      oracle_active_ = false;
     }
+    psp_ = psp;
     PositionControllerState pcs;
     pcs.position_ned = est.position_ned_m;
     pcs.velocity_ned = est.velocity_ned_mps;
@@ -301,6 +310,25 @@ class World {
       }
     }
   }
+  // Scenario::deck_oracle: the true deck velocity and acceleration into the vertical feed-forward.
+  void apply_deck_oracle(const VesselState& vs, PositionSetpoint& psp) noexcept {
+    const double vz_true = vs.v_pad_world_mps.z();
+    const double az_true = std::isfinite(oracle_prev_vz_) ? (vz_true - oracle_prev_vz_) / wp_.physics_dt_s : 0.0;
+    oracle_prev_vz_ = vz_true;
+    oracle_active_ = false;
+    if constexpr (std::is_same_v<Controller, LandingController<double>>) {
+      if (sc_.deck_oracle == DeckOracle::Off || ctrl_.state() != LandingState::Compensation) return;
+      const LandingTelemetry<double>& tel = ctrl_.telemetry();
+      if (tel.compensation_phase == 3 || tel.blind_hold || !std::isfinite(tel.deck_vz_mps) ||
+          !std::isfinite(psp.velocity_ff_ned.z()))
+        return;
+      if (sc_.deck_oracle == DeckOracle::VerticalMeasured && !(true_range_m_ > wp_.ultrasonic.dead_zone_m)) return;
+      psp.velocity_ff_ned.z() += vz_true - tel.deck_vz_mps;
+      psp.acceleration_ff_ned.z() = az_true;
+      oracle_active_ = true;
+    }
+  }
+
   static bool in_windows(const std::array<std::array<double, 2>, 8>& ws, double t) noexcept {
     for (const auto& w : ws) {
       if (t >= w[0] && t < w[1]) return true;
@@ -317,6 +345,7 @@ class World {
       const RayHit hit = vessel_.intersect_ray(vs, origin, dir, wp_.ultrasonic.max_range_m + 1.0);
       UltrasonicReading r;
       r.valid = false;
+      true_range_m_ = hit.surface != RaySurface::None ? hit.range_m : std::numeric_limits<double>::quiet_NaN();
       if (hit.surface != RaySurface::None) {
         const double incidence = std::acos(std::clamp(std::abs(dir.dot(hit.normal_world)), 0.0, 1.0));
         r = ultrasonic_.measure(hit.range_m, incidence, rng_range_);
@@ -482,6 +511,10 @@ class World {
     const DeckBelow d = vessel_.deck_below(vs, gear);
     rec_.height_true = d.on_deck ? d.height_above_m : vs.world_T_platform.translation().z() - gear.z();
     rec_.motors_off = sp_.motors_off;
+    if constexpr (std::is_same_v<Controller, LandingController<double>>) rec_.deck_vz_est = ctrl_.telemetry().deck_vz_mps;
+    rec_.autopilot_v_ff_ned = psp_.velocity_ff_ned;
+    rec_.autopilot_a_ff_ned = psp_.acceleration_ff_ned;
+    rec_.deck_oracle_active = oracle_active_;
     control_tick_last_ = control_tick_;
     control_tick_ = false;
   }
@@ -535,6 +568,10 @@ class World {
   double contact_yaw_offset_ = 0.0;
   double t_ = 0.0, t_next_control_ = 0.0, t_next_fix_ = 0.0, last_release_ = 0.0;
   double last_range_ = std::numeric_limits<double>::quiet_NaN();
+  double true_range_m_ = std::numeric_limits<double>::quiet_NaN();    ///< the ultrasonic's true ray range (Scenario::deck_oracle)
+  double oracle_prev_vz_ = std::numeric_limits<double>::quiet_NaN();  ///< true deck vz one physics tick ago
+  bool oracle_active_ = false;
+  PositionSetpoint psp_{};  ///< what the autopilot was sent last
   double done_after_ = std::numeric_limits<double>::quiet_NaN();
   double t_aborted_ = std::numeric_limits<double>::quiet_NaN();
   int tags_last_frame_ = 0;
