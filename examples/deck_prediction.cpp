@@ -1,7 +1,7 @@
 // deckland-deck-prediction: how well DeckPredictor (estimation/deck_predictor.hpp)
 // predicts the deck's heave 1 s and 2 s ahead, in sea states 1..6.
 //
-//   deckland-deck-prediction [--seeds N] [--minutes M] [--json]
+//   deckland-deck-prediction [--seeds N] [--minutes M] [--skip S] [--model default|long] [--json]
 //   deckland-deck-prediction --sway [--seeds N] [--minutes M]
 //
 // For every sea state and seed: the simulated catamaran (sim/vessel.hpp,
@@ -10,7 +10,11 @@
 // ultrasonic-derived deck estimate would be) pushed into a DeckPredictor.
 // After a 60-s warm-up, every 0.1 s, predict(t + 1) and predict(t + 2) are
 // compared with the TRUE pad z 1 s and 2 s later; persistence (the current
-// measurement held) is the baseline. RMSE and std are pooled over the seeds
+// measurement held) is the baseline. --skip S starts the evaluation S s in
+// instead (a landing has some 20-40 s of deck data when it times the
+// touchdown); --model long evaluates a longer model than the controller's
+// default (AR(64) on a 0.3-s grid: 19.2 s of history instead of 2.4 s), which
+// needs minutes of data to fit. RMSE and std are pooled over the seeds
 // (the std is the pad z's, about its per-seed mean, over the evaluated span).
 // Dominant period: Tp of the spectrum (2 pi / omega_p) and the mean
 // zero-upcrossing period Tz of the true pad z.
@@ -43,18 +47,23 @@ using namespace deckland;
 constexpr double kRateHz = 30.0;        // input rate
 constexpr int kPerEval = 3;             // evaluate every 3rd input: 0.1 s
 constexpr double kNoiseSd_m = 0.01;     // measurement noise
-constexpr double kWarmup_s = 60.0;      // skipped before the evaluation
+constexpr double kWarmup_s = 60.0;      // skipped before the evaluation (default of --skip)
+constexpr int kLongOrder = 64;          // --model long: AR order (the class's largest) ...
+constexpr double kLongPeriod_s = 0.3;   // ... and grid period: 19.2 s of history
 constexpr int kAhead1 = 30;             // 1 s in inputs
 constexpr int kAhead2 = 60;             // 2 s in inputs
 constexpr double kGoalRatio = 0.25;     // the aim: 1-s RMSE <= 25 % of the heave std
 
 void usage(std::FILE* f) {
   std::fprintf(f,
-               "usage: deckland-deck-prediction [--sway] [--seeds N] [--minutes M] [--json]\n"
+               "usage: deckland-deck-prediction [--sway] [--seeds N] [--minutes M] [--skip S] [--model M] [--json]\n"
                "  1-s and 2-s heave prediction error of DeckPredictor on the simulated catamaran's\n"
                "  pad, sea states 1..6, 30 Hz input with 1 cm noise, first 60 s skipped.\n"
                "  --seeds N     seeds per sea state, 1..1000 (default 5)\n"
                "  --minutes M   simulated minutes per seed, 2..600 (default 10)\n"
+               "  --skip S      seconds of input before the evaluation starts, 5..600 (default 60; heave only)\n"
+               "  --model M     default (the controller's DeckPredictor: AR(24), 0.1-s grid) or long\n"
+               "                (AR(64), 0.3-s grid: 19.2 s of history; heave only)\n"
                "  --sway        the pad's horizontal motion instead (x, y about the drift, 2 cm noise)\n"
                "  --json        print JSON instead of the table (heave only)\n");
 }
@@ -92,7 +101,8 @@ struct SeededVessel {
   }
 };
 
-Row run_sea_state(int sea_state, long seeds, long minutes) {
+template <class Predictor>
+Row run_sea_state(int sea_state, long seeds, long minutes, double skip_s, const typename Predictor::Params& params) {
   Row row;
   row.sea_state = sea_state;
   row.hs_m = sim::significant_wave_height_m(sea_state);
@@ -108,8 +118,8 @@ Row run_sea_state(int sea_state, long seeds, long minutes) {
     for (long k = 0; k < n_in; ++k) {
       truth[static_cast<std::size_t>(k)] = vessel.state(static_cast<double>(k) / kRateHz).world_T_platform.translation().z();
     }
-    DeckPredictor<double> pred;
-    const long k_first = static_cast<long>(kWarmup_s * kRateHz);
+    Predictor pred(params);
+    const long k_first = static_cast<long>(skip_s * kRateHz);
     const long k_last = n_in - 1 - kAhead2;  // the last input whose 2-s truth is still simulated
     double s_e1 = 0, s_z = 0, s_z2 = 0;
     long n = 0;
@@ -235,7 +245,8 @@ SwayRow run_sway(int sea_state, long seeds, long minutes) {
 int main(int argc, char** argv) {
   long seeds = 5;
   long minutes = 10;
-  bool json = false, sway = false;
+  long skip_s = static_cast<long>(kWarmup_s);
+  bool json = false, sway = false, long_model = false;
   for (int i = 1; i < argc; ++i) {
     const char* a = argv[i];
     const char* v = i + 1 < argc ? argv[i + 1] : nullptr;
@@ -252,6 +263,19 @@ int main(int argc, char** argv) {
         return 2;
       }
       ++i;
+    } else if (std::strcmp(a, "--skip") == 0) {
+      if (!deckland::examples::parse_long(v, 5, 600, skip_s)) {
+        std::fprintf(stderr, "deckland-deck-prediction: --skip needs an integer in 5..600, got '%s'\n", v ? v : "");
+        return 2;
+      }
+      ++i;
+    } else if (std::strcmp(a, "--model") == 0) {
+      if (v == nullptr || (std::strcmp(v, "default") != 0 && std::strcmp(v, "long") != 0)) {
+        std::fprintf(stderr, "deckland-deck-prediction: --model needs default or long, got '%s'\n", v ? v : "");
+        return 2;
+      }
+      long_model = std::strcmp(v, "long") == 0;
+      ++i;
     } else if (std::strcmp(a, "--minutes") == 0) {
       if (!deckland::examples::parse_long(v, 2, 600, minutes)) {
         std::fprintf(stderr, "deckland-deck-prediction: --minutes needs an integer in 2..600, got '%s'\n", v ? v : "");
@@ -264,6 +288,10 @@ int main(int argc, char** argv) {
     }
   }
 
+  if (sway && (long_model || skip_s != static_cast<long>(kWarmup_s))) {
+    std::fprintf(stderr, "deckland-deck-prediction: --model and --skip are for the heave table, not --sway\n");
+    return 2;
+  }
   if (sway) {
     std::printf("pad sway prediction (two DeckPredictor AR(%d), 10 Hz grid): pad NED x, y at %g Hz, 2 cm noise,\n"
                 "about the mean drift; %ld seed(s) x %ld min per sea state, first %g s skipped; RMSE (m), x and y pooled\n",
@@ -279,13 +307,26 @@ int main(int argc, char** argv) {
                 "sway_prediction, with a perfect track); drift: the mean drift alone\n");
     return 0;
   }
+  if (static_cast<double>(skip_s) + 2.0 * kAhead2 / kRateHz >= 60.0 * static_cast<double>(minutes)) {
+    std::fprintf(stderr, "deckland-deck-prediction: --skip %ld leaves nothing of %ld min to evaluate\n", skip_s, minutes);
+    return 2;
+  }
+  const double skip = static_cast<double>(skip_s);
+  using LongPredictor = DeckPredictor<double, kLongOrder>;
+  LongPredictor::Params long_params;
+  long_params.sample_period_s = kLongPeriod_s;
+  const int order = long_model ? kLongOrder : DeckPredictor<double>::Order;
+  const double grid_hz = 1.0 / (long_model ? kLongPeriod_s : DeckPredictor<double>::Params{}.sample_period_s);
   std::vector<Row> rows;
-  for (int ss = 1; ss <= sim::kMaxSeaState; ++ss) rows.push_back(run_sea_state(ss, seeds, minutes));
+  for (int ss = 1; ss <= sim::kMaxSeaState; ++ss) {
+    rows.push_back(long_model ? run_sea_state<LongPredictor>(ss, seeds, minutes, skip, long_params)
+                              : run_sea_state<DeckPredictor<double>>(ss, seeds, minutes, skip, {}));
+  }
 
   if (json) {
     std::printf("{\"seeds\": %ld, \"minutes\": %ld, \"input_rate_hz\": %g, \"noise_sd_m\": %g, \"warmup_s\": %g, "
-                "\"goal_rmse1_over_std\": %g,\n \"rows\": [",
-                seeds, minutes, kRateHz, kNoiseSd_m, kWarmup_s, kGoalRatio);
+                "\"ar_order\": %d, \"grid_hz\": %g, \"goal_rmse1_over_std\": %g,\n \"rows\": [",
+                seeds, minutes, kRateHz, kNoiseSd_m, skip, order, grid_hz, kGoalRatio);
     for (std::size_t i = 0; i < rows.size(); ++i) {
       const Row& r = rows[i];
       std::printf("%s\n  {\"sea_state\": %d, \"hs_m\": %.3f, \"tp_s\": %.3f, \"tz_s\": %.3f, \"heave_std_m\": %.6f, "
@@ -302,9 +343,9 @@ int main(int argc, char** argv) {
     return 0;
   }
 
-  std::printf("deck heave prediction (DeckPredictor AR(%d), 10 Hz grid): pad NED z at %g Hz, %g cm noise,\n"
+  std::printf("deck heave prediction (DeckPredictor AR(%d), %g Hz grid): pad NED z at %g Hz, %g cm noise,\n"
               "%ld seed(s) x %ld min per sea state, first %g s skipped, evaluated every 0.1 s against the truth\n",
-              DeckPredictor<double>::Order, kRateHz, 100.0 * kNoiseSd_m, seeds, minutes, kWarmup_s);
+              order, grid_hz, kRateHz, 100.0 * kNoiseSd_m, seeds, minutes, skip);
   std::printf("%-3s %6s %6s %6s %9s %9s %8s %8s %9s %9s %9s %9s\n", "SS", "Hs(m)", "Tp(s)", "Tz(s)", "std(m)",
               "rmse1(m)", "rmse1/sd", "rmse2/sd", "pers1/sd", "pers2/sd", "worst1/sd", "own1(m)");
   for (const Row& r : rows) {

@@ -97,10 +97,18 @@ if(TARGET deckland-sim)
   add_test(NAME deckland_sim_default_landing_with_plot
     COMMAND deckland-sim --quiet --plot ${CMAKE_CURRENT_BINARY_DIR}/landing.png)
   set_tests_properties(deckland_sim_default_landing_with_plot PROPERTIES PASS_REGULAR_EXPRESSION "outcome: landed")
+  add_test(NAME deckland_sim_bad_oracle_exits_2
+    COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:deckland-sim>;--oracle;always" -DCODE=2 -DTEXT=--oracle
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/examples/expect_exit.cmake)
   set_tests_properties(deckland_sim_same_seed_same_csv deckland_sim_bad_flag_exits_2 deckland_sim_default_landing_with_plot
-    PROPERTIES LABELS "example")
+    deckland_sim_bad_oracle_exits_2 PROPERTIES LABELS "example")
 endif()
 if(TARGET deckland-deck-prediction)
   add_test(NAME deckland_deck_prediction_sway COMMAND deckland-deck-prediction --sway --seeds 1 --minutes 2)
   set_tests_properties(deckland_deck_prediction_sway PROPERTIES PASS_REGULAR_EXPRESSION "\n4 +[0-9.]+ [|]" LABELS "example")
+  # the longer model on what a landing has (from 20 s in): its header and a sea state 4 row
+  add_test(NAME deckland_deck_prediction_long_model
+    COMMAND deckland-deck-prediction --model long --skip 20 --seeds 1 --minutes 2)
+  set_tests_properties(deckland_deck_prediction_long_model PROPERTIES
+    PASS_REGULAR_EXPRESSION "AR[(]64[)], 3.3+ Hz grid.*first 20 s skipped.*\n4 +1[.]875 " LABELS "example")
 endif()
