@@ -58,7 +58,7 @@ void usage(std::FILE* f) {
   std::fprintf(f,
                "usage: deckland-deck-prediction [--sway] [--seeds N] [--minutes M] [--skip S] [--model M] [--json]\n"
                "  1-s and 2-s heave prediction error of DeckPredictor on the simulated catamaran's\n"
-               "  pad, sea states 1..6, 30 Hz input with 1 cm noise, first 60 s skipped.\n"
+               "  pad, sea states 1..6, 30 Hz input with 1 cm noise, first 60 s (--skip) skipped.\n"
                "  --seeds N     seeds per sea state, 1..1000 (default 5)\n"
                "  --minutes M   simulated minutes per seed, 2..600 (default 10)\n"
                "  --skip S      seconds of input before the evaluation starts, 5..600 (default 60; heave only)\n"
@@ -246,7 +246,7 @@ int main(int argc, char** argv) {
   long seeds = 5;
   long minutes = 10;
   long skip_s = static_cast<long>(kWarmup_s);
-  bool json = false, sway = false, long_model = false;
+  bool json = false, sway = false, long_model = false, heave_flags = false;
   for (int i = 1; i < argc; ++i) {
     const char* a = argv[i];
     const char* v = i + 1 < argc ? argv[i + 1] : nullptr;
@@ -268,6 +268,7 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "deckland-deck-prediction: --skip needs an integer in 5..600, got '%s'\n", v ? v : "");
         return 2;
       }
+      heave_flags = true;
       ++i;
     } else if (std::strcmp(a, "--model") == 0) {
       if (v == nullptr || (std::strcmp(v, "default") != 0 && std::strcmp(v, "long") != 0)) {
@@ -275,6 +276,7 @@ int main(int argc, char** argv) {
         return 2;
       }
       long_model = std::strcmp(v, "long") == 0;
+      heave_flags = true;
       ++i;
     } else if (std::strcmp(a, "--minutes") == 0) {
       if (!deckland::examples::parse_long(v, 2, 600, minutes)) {
@@ -288,7 +290,7 @@ int main(int argc, char** argv) {
     }
   }
 
-  if (sway && (long_model || skip_s != static_cast<long>(kWarmup_s))) {
+  if (sway && heave_flags) {
     std::fprintf(stderr, "deckland-deck-prediction: --model and --skip are for the heave table, not --sway\n");
     return 2;
   }
@@ -307,6 +309,7 @@ int main(int argc, char** argv) {
                 "sway_prediction, with a perfect track); drift: the mean drift alone\n");
     return 0;
   }
+  // the last input evaluated is 2 s (kAhead2) before the end; at least another 2 s of evaluations after --skip
   if (static_cast<double>(skip_s) + 2.0 * kAhead2 / kRateHz >= 60.0 * static_cast<double>(minutes)) {
     std::fprintf(stderr, "deckland-deck-prediction: --skip %ld leaves nothing of %ld min to evaluate\n", skip_s, minutes);
     return 2;

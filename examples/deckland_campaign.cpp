@@ -274,7 +274,8 @@ int main(int argc, char** argv) {
   if (!quiet) std::fprintf(stderr, "\n");
   // per cell
   if (oracle != sim::DeckOracle::Off)
-    std::printf("deck oracle '%s': the TRUE deck vertical motion fed forward (a diagnostic bound, not a landing)\n",
+    std::printf("deck oracle '%s': the TRUE deck vertical motion fed forward to deckland (a diagnostic bound, not a\n"
+                "landing; paper and baseline send no vertical deck feed-forward and are unchanged)\n",
                 sim::to_string(oracle));
   std::printf("%-9s %-5s %-5s %-6s %-5s %-5s %-6s | %-6s %-13s | %-4s %-4s %-4s %-4s %-4s %-4s | %-11s | %-11s | %-5s\n",
               "ctrl", "Hs", "drift", "dir", "trans", "wind", "lat", "landed", "95% interval", "land", "hard", "miss",

@@ -203,6 +203,8 @@ int main(int argc, char** argv) {
       fail("unknown flag '" + flag + "' (see --help)");
     }
   }
+  if (!replay_path.empty() && o.scenario.deck_oracle != sim::DeckOracle::Off)
+    fail("--oracle takes no --replay (a replayed deck's velocity is constant between its log samples)");
   if (!replay_path.empty()) {
     std::string err;
     if (!read_replay(replay_path, o.scenario.replay, err)) fail("--replay: " + err);
@@ -217,18 +219,22 @@ int main(int argc, char** argv) {
     std::fprintf(csv,
                  "t,state,uav_n,uav_e,uav_d,uav_vn,uav_ve,uav_vd,sp_n,sp_e,sp_d,sp_vn,sp_ve,sp_vd,deck_n,deck_e,deck_d,"
                  "deck_vn,deck_ve,deck_vd,deck_roll,deck_pitch,deck_yaw,tags_seen,range_m,rel_vz_est,rel_vz_true,"
-                 "height_est,height_true,motors_off,deck_vd_est,autopilot_vd_ff,autopilot_ad_ff,deck_oracle\n");
+                 "height_est,height_true,motors_off,deck_vd_est,autopilot_vd_ff,autopilot_ad_ff,deck_oracle,comp_phase,"
+                 "blind_hold\n");
   }
   if (!quiet && !json) {
     std::printf("deckland-sim: seed %llu, Hs %.2f m, drift %.2f m/s, controller %s, camera %s\n",
                 static_cast<unsigned long long>(o.scenario.seed), o.scenario.hs_m, o.scenario.drift_mps,
                 examples::to_string(o.controller), o.rendered_camera ? "rendered" : "geometric");
+    if (o.scenario.deck_oracle != sim::DeckOracle::Off)
+      std::printf("deck oracle '%s': the TRUE deck vertical motion fed forward (a diagnostic bound, not a landing)\n",
+                  sim::to_string(o.scenario.deck_oracle));
   }
   const auto on_tick = [&](const sim::TickRecord& r) {
     if (csv == nullptr) return;
     std::fprintf(csv,
                  "%.3f,%s,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%s,%s,%s,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.5f,%.5f,"
-                 "%.5f,%d,%s,%s,%.4f,%s,%.4f,%d,%s,%s,%s,%d\n",
+                 "%.5f,%d,%s,%s,%.4f,%s,%.4f,%d,%s,%s,%s,%d,%d,%d\n",
                  r.t_s, to_string(r.state), r.uav_ned.x(), r.uav_ned.y(), r.uav_ned.z(), r.uav_v_ned.x(),
                  r.uav_v_ned.y(), r.uav_v_ned.z(), r.sp_ned.x(), r.sp_ned.y(), r.sp_ned.z(),
                  num(r.sp_v_ff_ned.x(), 4).c_str(), num(r.sp_v_ff_ned.y(), 4).c_str(), num(r.sp_v_ff_ned.z(), 4).c_str(),
@@ -236,7 +242,8 @@ int main(int argc, char** argv) {
                  r.deck_rpy.x(), r.deck_rpy.y(), r.deck_rpy.z(), r.tags_seen, num(r.range_m, 4).c_str(),
                  num(r.rel_vz_est, 4).c_str(), r.rel_vz_true, num(r.height_est, 4).c_str(), r.height_true,
                  r.motors_off ? 1 : 0, num(r.deck_vz_est, 4).c_str(), num(r.autopilot_v_ff_ned.z(), 4).c_str(),
-                 num(r.autopilot_a_ff_ned.z(), 4).c_str(), r.deck_oracle_active ? 1 : 0);
+                 num(r.autopilot_a_ff_ned.z(), 4).c_str(), r.deck_oracle_active ? 1 : 0, r.compensation_phase,
+                 r.blind_hold ? 1 : 0);
   };
   const auto on_event = [&](const LandingEvent& e) {
     if (quiet || json) return;
@@ -251,11 +258,12 @@ int main(int argc, char** argv) {
   if (json) {
     std::printf("{\"outcome\":\"%s\",\"landed\":%s,\"time_to_land_s\":%s,\"touchdown_offset_m\":%s,"
                 "\"touchdown_rel_vz_mps\":%s,\"touchdown_tilt_deg\":%s,\"retries\":%d,\"sim_time_s\":%s,"
-                "\"wall_time_s\":%s,\"speedup\":%s,\"seed\":%llu,\"controller\":\"%s\",\"transitions\":[",
+                "\"wall_time_s\":%s,\"speedup\":%s,\"seed\":%llu,\"controller\":\"%s\",\"deck_oracle\":\"%s\",\"transitions\":[",
                 sim::to_string(r.outcome), r.landed() ? "true" : "false", num(r.time_to_land_s, 2).c_str(),
                 num(td.offset_m, 4).c_str(), num(td.rel_vz_mps, 4).c_str(), num(td.tilt_deg, 2).c_str(), r.retries,
                 num(r.sim_time_s, 2).c_str(), num(out.wall_s, 4).c_str(), num(speedup, 0).c_str(),
-                static_cast<unsigned long long>(o.scenario.seed), examples::to_string(o.controller));
+                static_cast<unsigned long long>(o.scenario.seed), examples::to_string(o.controller),
+                sim::to_string(o.scenario.deck_oracle));
     for (std::size_t i = 0; i < out.events.size(); ++i) {
       const LandingEvent& e = out.events[i];
       char why[128];

@@ -152,6 +152,7 @@ TEST(World, TheDeckOracleFeedsTheTrueDeckMotionOnlyWhereItSays) {
   for (const TickRecord& r : off.ticks) {
     ASSERT_FALSE(r.deck_oracle_active) << r.t_s;
     ASSERT_TRUE(same_ff(r.autopilot_v_ff_ned, r.sp_v_ff_ned)) << r.t_s;
+    ASSERT_TRUE(same_ff(r.autopilot_a_ff_ned, r.sp_a_ff_ned)) << r.t_s;
   }
   // AND with it, in Compensation only, the controller's deck velocity is swapped for the true one and
   // the acceleration fed forward is the true deck's; elsewhere the controller's feed-forward stands
@@ -161,23 +162,28 @@ TEST(World, TheDeckOracleFeedsTheTrueDeckMotionOnlyWhereItSays) {
     if (r.deck_oracle_active) {
       ++active;
       ASSERT_EQ(r.state, LandingState::Compensation) << r.t_s;
+      ASSERT_NE(r.compensation_phase, 3) << r.t_s;  // not in a back-off (it holds the world height on purpose)
+      ASSERT_FALSE(r.blind_hold) << r.t_s;
       EXPECT_NEAR(r.autopilot_v_ff_ned.z() - r.sp_v_ff_ned.z(), r.pad_v_ned.z() - r.deck_vz_est, 1e-9) << r.t_s;
       EXPECT_TRUE(same_axis(r.autopilot_v_ff_ned.x(), r.sp_v_ff_ned.x()) &&
                   same_axis(r.autopilot_v_ff_ned.y(), r.sp_v_ff_ned.y()));
       if (prev != nullptr && prev->deck_oracle_active) {
         const double a_true = (r.pad_v_ned.z() - prev->pad_v_ned.z()) / (r.t_s - prev->t_s);
-        EXPECT_NEAR(r.autopilot_a_ff_ned.z(), a_true, 0.2) << r.t_s;
+        EXPECT_NEAR(r.autopilot_a_ff_ned.z(), a_true, 0.05) << r.t_s;  // over 20 ms against 10 ms
       }
       if (r.height_true < 0.085) ++blind_zone;
+      EXPECT_TRUE(same_axis(r.autopilot_a_ff_ned.x(), r.sp_a_ff_ned.x()) &&
+                  same_axis(r.autopilot_a_ff_ned.y(), r.sp_a_ff_ned.y()));
     } else {
       ASSERT_TRUE(same_ff(r.autopilot_v_ff_ned, r.sp_v_ff_ned)) << r.t_s;
+      ASSERT_TRUE(same_ff(r.autopilot_a_ff_ned, r.sp_a_ff_ned)) << r.t_s;
     }
     prev = &r;
   }
   EXPECT_GT(active, 100);
   EXPECT_GT(blind_zone, 0);  // through the range sensor's blind zone too
-  // AND with it only where measured: never with the gear inside the blind zone (dead zone 0.2 m, the
-  // sensor 0.1 m above the gear: a range beyond it is a gear height beyond 0.1 m cos(tilt))
+  // AND with it only where the range sensor could measure: never with the gear inside the blind zone
+  // (dead zone 0.2 m at the nearest point in the beam, the sensor 0.1 m above the gear)
   int active_measured = 0;
   for (const TickRecord& r : measured.ticks) {
     if (!r.deck_oracle_active) continue;

@@ -47,7 +47,10 @@ inline constexpr int kOutcomeCount = 6;
 /// controller's estimate (Eq. 6; the controller's own relative part is kept)
 /// and the vertical acceleration feed-forward becomes the true deck
 /// acceleration. LandingController only (the baseline sends no deck motion);
-/// the paper's method sends no vertical feed-forward, so nothing changes.
+/// the paper's method sends no vertical feed-forward, so nothing changes;
+/// replayed vessel motion takes no oracle. The phase is the controller's
+/// telemetry, which it sets before the step's setpoint: on the first control
+/// step of a back-off (two physics ticks) the oracle still applies.
 enum class DeckOracle : std::uint8_t {
   Off,               ///< the controller's own estimates (every figure in the README but the bounds)
   Vertical,          ///< the truth throughout, through the range sensor's blind zone too

@@ -87,6 +87,9 @@ struct TickRecord {
   double height_true = 0.0;                      ///< gear above the pad surface (vertical)
   bool motors_off = false;
   double deck_vz_est = std::numeric_limits<double>::quiet_NaN();  ///< the controller's deck velocity (NED z)
+  Vec3<double> sp_a_ff_ned = Vec3<double>::Constant(std::numeric_limits<double>::quiet_NaN());  ///< the controller's
+  int compensation_phase = 0;                    ///< LandingTelemetry::compensation_phase (0 outside LandingController)
+  bool blind_hold = false;                       ///< LandingTelemetry::blind_hold
   /// What the autopilot was sent this tick (the controller's setpoint, or the deck oracle's)
   Vec3<double> autopilot_v_ff_ned = Vec3<double>::Constant(std::numeric_limits<double>::quiet_NaN());
   Vec3<double> autopilot_a_ff_ned = Vec3<double>::Constant(std::numeric_limits<double>::quiet_NaN());
@@ -178,6 +181,8 @@ class World {
     t_ += wp_.physics_dt_s;
     const VesselState vs = vessel_.state(t_);
     vessel_state_ = vs;
+    const double az_true = (vs.v_pad_world_mps.z() - oracle_prev_vz_mps_) / wp_.physics_dt_s;  // NaN on the first tick
+    oracle_prev_vz_mps_ = vs.v_pad_world_mps.z();
     const Vec3<double> wind = wind_.step(wp_.physics_dt_s);
     if (!attached_) {
       static_cast<void>(quad_.step(wp_.physics_dt_s, cmd_, wind));
@@ -212,7 +217,7 @@ class World {
       psp.acceleration_ff_ned = sp_.acceleration_ff_ned;
       psp.yaw_rad = sp_.yaw_rad;
       psp.motors_off = sp_.motors_off;
-      apply_deck_oracle(vs, psp);
+      apply_deck_oracle(vs, qs, az_true, psp);
     } else {
       psp.position_ned = qs.position_ned;  // no setpoint yet: the autopilot holds
       oracle_active_ = false;
@@ -311,22 +316,50 @@ class World {
     }
   }
   // Scenario::deck_oracle: the true deck velocity and acceleration into the vertical feed-forward.
-  void apply_deck_oracle(const VesselState& vs, PositionSetpoint& psp) noexcept {
-    const double vz_true = vs.v_pad_world_mps.z();
-    const double az_true = std::isfinite(oracle_prev_vz_) ? (vz_true - oracle_prev_vz_) / wp_.physics_dt_s : 0.0;
-    oracle_prev_vz_ = vz_true;
+  // (the true deck acceleration: the pad's true vertical velocity differenced over the physics tick;
+  // a replayed vessel's velocity is constant between its log samples, so replay takes no oracle)
+  void apply_deck_oracle(const VesselState& vs, const QuadrotorState& qs, double az_true_mps2,
+                         PositionSetpoint& psp) noexcept {
     oracle_active_ = false;
     if constexpr (std::is_same_v<Controller, LandingController<double>>) {
-      if (sc_.deck_oracle == DeckOracle::Off || ctrl_.state() != LandingState::Compensation) return;
+      if (sc_.deck_oracle == DeckOracle::Off || !sc_.replay.empty() || ctrl_.state() != LandingState::Compensation) return;
       const LandingTelemetry<double>& tel = ctrl_.telemetry();
       if (tel.compensation_phase == 3 || tel.blind_hold || !std::isfinite(tel.deck_vz_mps) ||
-          !std::isfinite(psp.velocity_ff_ned.z()))
+          !std::isfinite(psp.velocity_ff_ned.z()) || !std::isfinite(az_true_mps2))
         return;
-      if (sc_.deck_oracle == DeckOracle::VerticalMeasured && !(true_range_m_ > wp_.ultrasonic.dead_zone_m)) return;
-      psp.velocity_ff_ned.z() += vz_true - tel.deck_vz_mps;
-      psp.acceleration_ff_ned.z() = az_true;
+      if (sc_.deck_oracle == DeckOracle::VerticalMeasured && !ultrasonic_could_measure(vs, qs)) return;
+      psp.velocity_ff_ned.z() += vs.v_pad_world_mps.z() - tel.deck_vz_mps;
+      psp.acceleration_ff_ned.z() = az_true_mps2;
       oracle_active_ = true;
+    } else {
+      static_cast<void>(vs);
+      static_cast<void>(qs);
+      static_cast<void>(az_true_mps2);
+      static_cast<void>(psp);
     }
+  }
+
+  // The ultrasonic's ray from the vehicle state (no random draws).
+  struct RangeRay {
+    RayHit hit;
+    double incidence_rad = 0.0;
+  };
+  RangeRay range_ray(const VesselState& vs, const QuadrotorState& qs) const noexcept {
+    const Vec3<double> origin = qs.position_ned + qs.world_R_body * wp_.body_t_range_sensor;
+    const Vec3<double> dir = qs.world_R_body.col(2);
+    RangeRay out;
+    out.hit = vessel_.intersect_ray(vs, origin, dir, wp_.ultrasonic.max_range_m + 1.0);
+    if (out.hit.surface != RaySurface::None)
+      out.incidence_rad = std::acos(std::clamp(std::abs(dir.dot(out.hit.normal_world)), 0.0, 1.0));
+    return out;
+  }
+  // Geometry alone (no dropout, spike or fault): the sensor's nearest point inside its beam is beyond
+  // its dead zone and within its range, at an incidence inside its cone (UltrasonicSensor::measure).
+  bool ultrasonic_could_measure(const VesselState& vs, const QuadrotorState& qs) const noexcept {
+    const RangeRay ray = range_ray(vs, qs);
+    if (ray.hit.surface == RaySurface::None || !(ray.incidence_rad < wp_.ultrasonic.cone_half_angle_rad)) return false;
+    const double r = ray.hit.range_m * std::cos(ray.incidence_rad);
+    return r > wp_.ultrasonic.dead_zone_m && r <= wp_.ultrasonic.max_range_m;
   }
 
   static bool in_windows(const std::array<std::array<double, 2>, 8>& ws, double t) noexcept {
@@ -340,15 +373,11 @@ class World {
   void sense(const VesselState& vs, const QuadrotorState& qs) noexcept {
     // ultrasonic at 30 Hz
     if (range_clock_.due(t_)) {
-      const Vec3<double> origin = qs.position_ned + qs.world_R_body * wp_.body_t_range_sensor;
-      const Vec3<double> dir = qs.world_R_body.col(2);
-      const RayHit hit = vessel_.intersect_ray(vs, origin, dir, wp_.ultrasonic.max_range_m + 1.0);
+      const RangeRay ray = range_ray(vs, qs);
       UltrasonicReading r;
       r.valid = false;
-      true_range_m_ = hit.surface != RaySurface::None ? hit.range_m : std::numeric_limits<double>::quiet_NaN();
-      if (hit.surface != RaySurface::None) {
-        const double incidence = std::acos(std::clamp(std::abs(dir.dot(hit.normal_world)), 0.0, 1.0));
-        r = ultrasonic_.measure(hit.range_m, incidence, rng_range_);
+      if (ray.hit.surface != RaySurface::None) {
+        r = ultrasonic_.measure(ray.hit.range_m, ray.incidence_rad, rng_range_);
       } else {
         static_cast<void>(rng_range_.uniform());  // keep the stream aligned with or without a hit
       }
@@ -511,7 +540,12 @@ class World {
     const DeckBelow d = vessel_.deck_below(vs, gear);
     rec_.height_true = d.on_deck ? d.height_above_m : vs.world_T_platform.translation().z() - gear.z();
     rec_.motors_off = sp_.motors_off;
-    if constexpr (std::is_same_v<Controller, LandingController<double>>) rec_.deck_vz_est = ctrl_.telemetry().deck_vz_mps;
+    rec_.sp_a_ff_ned = sp_.acceleration_ff_ned;
+    if constexpr (std::is_same_v<Controller, LandingController<double>>) {
+      rec_.deck_vz_est = ctrl_.telemetry().deck_vz_mps;
+      rec_.compensation_phase = ctrl_.telemetry().compensation_phase;
+      rec_.blind_hold = ctrl_.telemetry().blind_hold;
+    }
     rec_.autopilot_v_ff_ned = psp_.velocity_ff_ned;
     rec_.autopilot_a_ff_ned = psp_.acceleration_ff_ned;
     rec_.deck_oracle_active = oracle_active_;
@@ -568,8 +602,7 @@ class World {
   double contact_yaw_offset_ = 0.0;
   double t_ = 0.0, t_next_control_ = 0.0, t_next_fix_ = 0.0, last_release_ = 0.0;
   double last_range_ = std::numeric_limits<double>::quiet_NaN();
-  double true_range_m_ = std::numeric_limits<double>::quiet_NaN();    ///< the ultrasonic's true ray range (Scenario::deck_oracle)
-  double oracle_prev_vz_ = std::numeric_limits<double>::quiet_NaN();  ///< true deck vz one physics tick ago
+  double oracle_prev_vz_mps_ = std::numeric_limits<double>::quiet_NaN();  ///< true pad NED vz one physics tick ago
   bool oracle_active_ = false;
   PositionSetpoint psp_{};  ///< what the autopilot was sent last
   double done_after_ = std::numeric_limits<double>::quiet_NaN();
