@@ -52,6 +52,8 @@ constexpr int kLongOrder = 64;          // --model long: AR order (the class's l
 constexpr double kLongPeriod_s = 0.3;   // ... and grid period: 19.2 s of history
 constexpr int kAhead1 = 30;             // 1 s in inputs
 constexpr int kAhead2 = 60;             // 2 s in inputs
+constexpr double kVelAhead_s = 0.5;     // the velocity prediction: about the range sensor's blind zone at touchdown
+constexpr int kAheadV = 15;             // ... in inputs
 constexpr double kGoalRatio = 0.25;     // the issue's aim: 1-s RMSE <= 25 % of the heave std
 
 void usage(std::FILE* f) {
@@ -78,6 +80,9 @@ struct Row {
   double rmse2_m = 0.0;      // predictor, 2 s
   double persist1_m = 0.0;   // persistence, 1 s
   double persist2_m = 0.0;   // persistence, 2 s
+  double vstd_mps = 0.0;     // pooled sd of the pad's vertical velocity
+  double vrmse_mps = 0.0;    // predictor's vertical velocity kVelAhead_s ahead (the blind zone's need)
+  double vhold_mps = 0.0;    // the TRUE velocity now held kVelAhead_s
   double worst1_ratio = 0.0; // worst seed's 1-s RMSE / std
   double own1_m = 0.0;       // the predictor's own rmse_1s_m() at the end, mean over seeds
   int unhealthy_evals = 0;   // evaluations at which healthy() was false
@@ -107,8 +112,8 @@ Row run_sea_state(int sea_state, long seeds, long minutes, double skip_s, const 
   row.sea_state = sea_state;
   row.hs_m = sim::significant_wave_height_m(sea_state);
   const long n_in = static_cast<long>(static_cast<double>(minutes) * 60.0 * kRateHz);
-  std::vector<double> truth(static_cast<std::size_t>(n_in));
-  double se1 = 0, se2 = 0, sp1 = 0, sp2 = 0, var_sum = 0, own_sum = 0;
+  std::vector<double> truth(static_cast<std::size_t>(n_in)), truth_vz(static_cast<std::size_t>(n_in));
+  double se1 = 0, se2 = 0, sp1 = 0, sp2 = 0, var_sum = 0, own_sum = 0, sev = 0, shv = 0, svv = 0;
   double tz_sum = 0;
   for (long seed = 1; seed <= seeds; ++seed) {
     SeededVessel sv(sea_state, seed);
@@ -116,7 +121,9 @@ Row run_sea_state(int sea_state, long seeds, long minutes, double skip_s, const 
     sim::Rng& noise = sv.noise;
     row.tp_s = 2.0 * 3.14159265358979323846 / vessel.waves().peak_frequency_radps();
     for (long k = 0; k < n_in; ++k) {
-      truth[static_cast<std::size_t>(k)] = vessel.state(static_cast<double>(k) / kRateHz).world_T_platform.translation().z();
+      const sim::VesselState st = vessel.state(static_cast<double>(k) / kRateHz);
+      truth[static_cast<std::size_t>(k)] = st.world_T_platform.translation().z();
+      truth_vz[static_cast<std::size_t>(k)] = st.v_pad_world_mps.z();
     }
     Predictor pred(params);
     const long k_first = static_cast<long>(skip_s * kRateHz);
@@ -134,6 +141,12 @@ Row run_sea_state(int sea_state, long seeds, long minutes, double skip_s, const 
       double z1 = 0, z2 = 0, vz = 0;
       static_cast<void>(pred.predict(t + 1.0, z1, vz));
       static_cast<void>(pred.predict(t + 2.0, z2, vz));
+      double zv = 0, vv = 0;
+      static_cast<void>(pred.predict(t + kVelAhead_s, zv, vv));
+      const double v_now = truth_vz[static_cast<std::size_t>(k)], v_then = truth_vz[static_cast<std::size_t>(k + kAheadV)];
+      sev += (vv - v_then) * (vv - v_then);
+      shv += (v_now - v_then) * (v_now - v_then);
+      svv += v_now * v_now;
       if (!pred.healthy()) ++row.unhealthy_evals;
       const double a1 = truth[static_cast<std::size_t>(k + kAhead1)];
       const double a2 = truth[static_cast<std::size_t>(k + kAhead2)];
@@ -172,6 +185,9 @@ Row run_sea_state(int sea_state, long seeds, long minutes, double skip_s, const 
   row.persist1_m = std::sqrt(sp1 / ne);
   row.persist2_m = std::sqrt(sp2 / ne);
   row.own1_m = own_sum / static_cast<double>(seeds);
+  row.vrmse_mps = std::sqrt(sev / ne);
+  row.vhold_mps = std::sqrt(shv / ne);
+  row.vstd_mps = std::sqrt(svv / ne);  // about zero: the pad's mean vertical velocity is zero
   row.tz_s = tz_sum / static_cast<double>(seeds);
   return row;
 }
@@ -335,11 +351,12 @@ int main(int argc, char** argv) {
       std::printf("%s\n  {\"sea_state\": %d, \"hs_m\": %.3f, \"tp_s\": %.3f, \"tz_s\": %.3f, \"heave_std_m\": %.6f, "
                   "\"rmse_1s_m\": %.6f, \"rmse_2s_m\": %.6f, \"rmse_1s_over_std\": %.4f, \"rmse_2s_over_std\": %.4f, "
                   "\"persistence_1s_over_std\": %.4f, \"persistence_2s_over_std\": %.4f, "
-                  "\"worst_seed_rmse_1s_over_std\": %.4f, \"own_rmse_1s_m\": %.6f, \"evaluations\": %ld, "
+                  "\"worst_seed_rmse_1s_over_std\": %.4f, \"own_rmse_1s_m\": %.6f, \"vz_sd_mps\": %.4f, "
+                  "\"vz_rmse_0p5s_mps\": %.4f, \"vz_true_held_0p5s_mps\": %.4f, \"evaluations\": %ld, "
                   "\"unhealthy_evaluations\": %d, \"goal_met\": %s}",
                   i == 0 ? "" : ",", r.sea_state, r.hs_m, r.tp_s, r.tz_s, r.std_m, r.rmse1_m, r.rmse2_m,
                   r.rmse1_m / r.std_m, r.rmse2_m / r.std_m, r.persist1_m / r.std_m, r.persist2_m / r.std_m,
-                  r.worst1_ratio, r.own1_m, r.evals, r.unhealthy_evals,
+                  r.worst1_ratio, r.own1_m, r.vstd_mps, r.vrmse_mps, r.vhold_mps, r.evals, r.unhealthy_evals,
                   r.rmse1_m <= kGoalRatio * r.std_m ? "true" : "false");
     }
     std::printf("\n]}\n");
@@ -349,12 +366,14 @@ int main(int argc, char** argv) {
   std::printf("deck heave prediction (DeckPredictor AR(%d), %g Hz grid): pad NED z at %g Hz, %g cm noise,\n"
               "%ld seed(s) x %ld min per sea state, first %g s skipped, evaluated every 0.1 s against the truth\n",
               order, grid_hz, kRateHz, 100.0 * kNoiseSd_m, seeds, minutes, skip);
-  std::printf("%-3s %6s %6s %6s %9s %9s %8s %8s %9s %9s %9s %9s\n", "SS", "Hs(m)", "Tp(s)", "Tz(s)", "std(m)",
-              "rmse1(m)", "rmse1/sd", "rmse2/sd", "pers1/sd", "pers2/sd", "worst1/sd", "own1(m)");
+  std::printf("%-3s %6s %6s %6s %9s %9s %8s %8s %9s %9s %9s %9s | %7s %7s %7s\n", "SS", "Hs(m)", "Tp(s)", "Tz(s)",
+              "std(m)", "rmse1(m)", "rmse1/sd", "rmse2/sd", "pers1/sd", "pers2/sd", "worst1/sd", "own1(m)", "vsd",
+              "v0.5", "vhold");
   for (const Row& r : rows) {
-    std::printf("%-3d %6.3f %6.2f %6.2f %9.4f %9.4f %8.3f %8.3f %9.3f %9.3f %9.3f %9.4f\n", r.sea_state, r.hs_m,
-                r.tp_s, r.tz_s, r.std_m, r.rmse1_m, r.rmse1_m / r.std_m, r.rmse2_m / r.std_m, r.persist1_m / r.std_m,
-                r.persist2_m / r.std_m, r.worst1_ratio, r.own1_m);
+    std::printf("%-3d %6.3f %6.2f %6.2f %9.4f %9.4f %8.3f %8.3f %9.3f %9.3f %9.3f %9.4f | %7.3f %7.3f %7.3f\n",
+                r.sea_state, r.hs_m, r.tp_s, r.tz_s, r.std_m, r.rmse1_m, r.rmse1_m / r.std_m, r.rmse2_m / r.std_m,
+                r.persist1_m / r.std_m, r.persist2_m / r.std_m, r.worst1_ratio, r.own1_m, r.vstd_mps, r.vrmse_mps,
+                r.vhold_mps);
   }
   std::printf("goal (issue): aim at 1-s RMSE <= %.0f %% of heave std:", 100.0 * kGoalRatio);
   for (const Row& r : rows) {
@@ -365,6 +384,8 @@ int main(int argc, char** argv) {
   for (const Row& r : rows) unhealthy += r.unhealthy_evals;
   if (unhealthy > 0) std::printf("note: healthy() was false at %ld evaluation(s)\n", unhealthy);
   std::printf("Tp: spectral peak period; Tz: mean zero-upcrossing period of the pad z; worst1: worst seed;\n"
-              "own1: the predictor's own rmse_1s_m() at the end (vs the noisy input), mean over seeds\n");
+              "own1: the predictor's own rmse_1s_m() at the end (vs the noisy input), mean over seeds;\n"
+              "vsd: sd of the pad's vertical velocity (m/s); v0.5: RMSE of the predicted vertical velocity 0.5 s\n"
+              "ahead (m/s; about the range sensor's blind zone at touchdown); vhold: the TRUE velocity now, held 0.5 s\n");
   return 0;
 }
