@@ -181,8 +181,11 @@ class World {
     t_ += wp_.physics_dt_s;
     const VesselState vs = vessel_.state(t_);
     vessel_state_ = vs;
-    const double az_true = (vs.v_pad_world_mps.z() - oracle_prev_vz_mps_) / wp_.physics_dt_s;  // NaN on the first tick
-    oracle_prev_vz_mps_ = vs.v_pad_world_mps.z();
+    double az_true = std::numeric_limits<double>::quiet_NaN();  // Scenario::deck_oracle only; NaN on its first tick
+    if (sc_.deck_oracle != DeckOracle::Off) {
+      az_true = (vs.v_pad_world_mps.z() - oracle_prev_vz_mps_) / wp_.physics_dt_s;
+      oracle_prev_vz_mps_ = vs.v_pad_world_mps.z();
+    }
     const Vec3<double> wind = wind_.step(wp_.physics_dt_s);
     if (!attached_) {
       static_cast<void>(quad_.step(wp_.physics_dt_s, cmd_, wind));
@@ -211,16 +214,16 @@ class World {
     }
     // the autopilot's position controller
     PositionSetpoint psp;
+    oracle_active_ = false;
     if (sp_.valid) {
       psp.position_ned = sp_.position_ned;
       psp.velocity_ff_ned = sp_.velocity_ff_ned;
       psp.acceleration_ff_ned = sp_.acceleration_ff_ned;
       psp.yaw_rad = sp_.yaw_rad;
       psp.motors_off = sp_.motors_off;
-      apply_deck_oracle(vs, qs, az_true, psp);
+      oracle_active_ = apply_deck_oracle(vs, qs, az_true, psp);
     } else {
       psp.position_ned = qs.position_ned;  // no setpoint yet: the autopilot holds
-      oracle_active_ = false;
     }
     psp_ = psp;
     PositionControllerState pcs;
@@ -318,25 +321,22 @@ class World {
   // Scenario::deck_oracle: the true deck velocity and acceleration into the vertical feed-forward.
   // (the true deck acceleration: the pad's true vertical velocity differenced over the physics tick;
   // a replayed vessel's velocity is constant between its log samples, so replay takes no oracle)
-  void apply_deck_oracle(const VesselState& vs, const QuadrotorState& qs, double az_true_mps2,
-                         PositionSetpoint& psp) noexcept {
-    oracle_active_ = false;
+  // True when it replaced them.
+  bool apply_deck_oracle([[maybe_unused]] const VesselState& vs, [[maybe_unused]] const QuadrotorState& qs,
+                         [[maybe_unused]] double az_true_mps2, [[maybe_unused]] PositionSetpoint& psp) noexcept {
     if constexpr (std::is_same_v<Controller, LandingController<double>>) {
-      if (sc_.deck_oracle == DeckOracle::Off || !sc_.replay.empty() || ctrl_.state() != LandingState::Compensation) return;
+      if (sc_.deck_oracle == DeckOracle::Off || !sc_.replay.empty() || ctrl_.state() != LandingState::Compensation)
+        return false;
       const LandingTelemetry<double>& tel = ctrl_.telemetry();
       if (tel.compensation_phase == 3 || tel.blind_hold || !std::isfinite(tel.deck_vz_mps) ||
           !std::isfinite(psp.velocity_ff_ned.z()) || !std::isfinite(az_true_mps2))
-        return;
-      if (sc_.deck_oracle == DeckOracle::VerticalMeasured && !ultrasonic_could_measure(vs, qs)) return;
+        return false;
+      if (sc_.deck_oracle == DeckOracle::VerticalMeasured && !ultrasonic_could_measure(vs, qs)) return false;
       psp.velocity_ff_ned.z() += vs.v_pad_world_mps.z() - tel.deck_vz_mps;
       psp.acceleration_ff_ned.z() = az_true_mps2;
-      oracle_active_ = true;
-    } else {
-      static_cast<void>(vs);
-      static_cast<void>(qs);
-      static_cast<void>(az_true_mps2);
-      static_cast<void>(psp);
+      return true;
     }
+    return false;
   }
 
   // The ultrasonic's ray from the vehicle state (no random draws).
