@@ -3,7 +3,7 @@
 //   deckland-campaign [--sea-state LIST] [--hs LIST] [--drift LIST] [--drift-dir LIST(deg)]
 //                     [--transit LIST] [--wind LIST] [--wind-max M] [--gust-max M] [--latency LIST]
 //                     [--runs N] [--seed-base N] [--controller LIST] [--faults all|none|LIST]
-//                     [--oracle off|deck|deck-measured]
+//                     [--oracle off|deck|deck-measured] [--accel-predictor]
 //                     [--jobs N] [--json FILE|-] [--plot FILE.png] [--quiet] [--help]
 //
 // Every cell of the grid (controller x sea state x drift x drift direction x
@@ -53,6 +53,8 @@ void usage() {
       "                       fed forward in Compensation instead of the estimate; deck-measured: the\n"
       "                       same only while the range sensor is beyond its dead zone. A diagnostic\n"
       "                       bound on what estimation costs, not a way to land\n"
+      "  --accel-predictor    deckland feeds the deck acceleration predictor's acceleration forward\n"
+      "                       (LandingParams::deck_accel_prediction, off by default)\n"
       "  --jobs N             worker threads (default: all cores)\n"
       "  --json FILE          write every run and every cell as JSON (- = stdout)\n"
       "  --plot FILE.png      heat map of the success rate per cell and touchdown scatter\n"
@@ -140,7 +142,7 @@ int main(int argc, char** argv) {
   sim::Faults faults;
   sim::DeckOracle oracle = sim::DeckOracle::Off;
   std::string json_path, plot_path;
-  bool quiet = false;
+  bool quiet = false, accel_predictor = false;
   for (int i = 1; i < argc; ++i) {
     const std::string flag = argv[i];
     if (flag == "--help" || flag == "-h") {
@@ -149,6 +151,10 @@ int main(int argc, char** argv) {
     }
     if (flag == "--quiet") {
       quiet = true;
+      continue;
+    }
+    if (flag == "--accel-predictor") {
+      accel_predictor = true;
       continue;
     }
     if (i + 1 >= argc) fail("flag '" + flag + "' needs a value (see --help)");
@@ -256,6 +262,7 @@ int main(int argc, char** argv) {
       o.scenario.latency_s = c.latency;
       o.scenario.faults = faults;
       o.scenario.deck_oracle = oracle;
+      o.deck_accel_prediction = accel_predictor;
       run.out = examples::fly(o, [](const sim::TickRecord&) {}, [](const LandingEvent&) {});
       const std::size_t n = done.fetch_add(1) + 1;
       if (!quiet) {
@@ -273,6 +280,8 @@ int main(int argc, char** argv) {
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (!quiet) std::fprintf(stderr, "\n");
   // per cell
+  if (accel_predictor)
+    std::printf("deckland with the deck acceleration predictor (LandingParams::deck_accel_prediction)\n");
   if (oracle != sim::DeckOracle::Off)
     std::printf("deck oracle '%s': the TRUE deck vertical motion fed forward to deckland (a diagnostic bound, not a\n"
                 "landing; paper and baseline send no vertical deck feed-forward and are unchanged)\n",
@@ -314,8 +323,9 @@ int main(int argc, char** argv) {
               wall, jobs, double(work.size()) / wall, sim_time, sim_time / wall);
   // JSON
   const auto write_json = [&](std::FILE* f) {
-    std::fprintf(f, "{\"landings\":%zu,\"wall_s\":%s,\"landings_per_s\":%s,\"deck_oracle\":\"%s\",\"cells\":[",
-                 work.size(), num(wall, 2).c_str(), num(double(work.size()) / wall, 2).c_str(), sim::to_string(oracle));
+    std::fprintf(f, "{\"landings\":%zu,\"wall_s\":%s,\"landings_per_s\":%s,\"deck_oracle\":\"%s\",\"accel_predictor\":%s,\"cells\":[",
+                 work.size(), num(wall, 2).c_str(), num(double(work.size()) / wall, 2).c_str(), sim::to_string(oracle),
+                 accel_predictor ? "true" : "false");
     for (std::size_t c = 0; c < cells.size(); ++c) {
       const Cell& ce = cells[c];
       const CellStats& s = stats[c];

@@ -4,7 +4,8 @@
 //                [--transit MPS] [--wind MPS] [--wind-dir DEG] [--gust MPS] [--latency S]
 //                [--start-offset M] [--duration S] [--controller deckland|paper|baseline]
 //                [--camera geometric|rendered] [--faults all|none|LIST] [--replay FILE]
-//                [--oracle off|deck|deck-measured] [--csv FILE] [--json] [--plot FILE.png] [--quiet] [--help]
+//                [--oracle off|deck|deck-measured] [--accel-predictor] [--csv FILE] [--json]
+//                [--plot FILE.png] [--quiet] [--help]
 //
 // Defaults reproduce the paper's reported run: sea state 3, lateral drift
 // 0.21 m/s, the pad out of view at the rendezvous so the search runs.
@@ -46,6 +47,8 @@ void usage(std::FILE* f) {
                "  --replay FILE         vessel telemetry CSV: t,north,east,down,roll,pitch,yaw (rad); heave added\n"
                "  --oracle MODE         off (default), deck or deck-measured: the TRUE deck vertical motion fed\n"
                "                        forward in Compensation (a diagnostic bound; see deckland-campaign --help)\n"
+               "  --accel-predictor     deckland feeds the deck acceleration predictor's acceleration forward\n"
+               "                        (LandingParams::deck_accel_prediction, off by default)\n"
                "  --csv FILE            one row per control tick\n"
                "  --json                print the result as one JSON object on stdout\n"
                "  --plot FILE.png       draw the paper's Section 5.1 figures (needs /usr/bin/python3 + matplotlib)\n"
@@ -136,6 +139,10 @@ int main(int argc, char** argv) {
       quiet = true;
       continue;
     }
+    if (flag == "--accel-predictor") {
+      o.deck_accel_prediction = true;
+      continue;
+    }
     if (i + 1 >= argc) fail("flag '" + flag + "' needs a value (see --help)");
     const std::string val = argv[++i];
     double d = 0.0;
@@ -220,7 +227,7 @@ int main(int argc, char** argv) {
                  "t,state,uav_n,uav_e,uav_d,uav_vn,uav_ve,uav_vd,sp_n,sp_e,sp_d,sp_vn,sp_ve,sp_vd,deck_n,deck_e,deck_d,"
                  "deck_vn,deck_ve,deck_vd,deck_roll,deck_pitch,deck_yaw,tags_seen,range_m,rel_vz_est,rel_vz_true,"
                  "height_est,height_true,motors_off,deck_vd_est,autopilot_vd_ff,autopilot_ad_ff,deck_oracle,comp_phase,"
-                 "blind_hold\n");
+                 "blind_hold,deck_accel_pred\n");
   }
   if (!quiet && !json) {
     std::printf("deckland-sim: seed %llu, Hs %.2f m, drift %.2f m/s, controller %s, camera %s\n",
@@ -234,7 +241,7 @@ int main(int argc, char** argv) {
     if (csv == nullptr) return;
     std::fprintf(csv,
                  "%.3f,%s,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%s,%s,%s,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.5f,%.5f,"
-                 "%.5f,%d,%s,%s,%.4f,%s,%.4f,%d,%s,%s,%s,%d,%d,%d\n",
+                 "%.5f,%d,%s,%s,%.4f,%s,%.4f,%d,%s,%s,%s,%d,%d,%d,%d\n",
                  r.t_s, to_string(r.state), r.uav_ned.x(), r.uav_ned.y(), r.uav_ned.z(), r.uav_v_ned.x(),
                  r.uav_v_ned.y(), r.uav_v_ned.z(), r.sp_ned.x(), r.sp_ned.y(), r.sp_ned.z(),
                  num(r.sp_v_ff_ned.x(), 4).c_str(), num(r.sp_v_ff_ned.y(), 4).c_str(), num(r.sp_v_ff_ned.z(), 4).c_str(),
@@ -243,7 +250,7 @@ int main(int argc, char** argv) {
                  num(r.rel_vz_est, 4).c_str(), r.rel_vz_true, num(r.height_est, 4).c_str(), r.height_true,
                  r.motors_off ? 1 : 0, num(r.deck_vz_est, 4).c_str(), num(r.autopilot_v_ff_ned.z(), 4).c_str(),
                  num(r.autopilot_a_ff_ned.z(), 4).c_str(), r.deck_oracle_active ? 1 : 0, r.compensation_phase,
-                 r.blind_hold ? 1 : 0);
+                 r.blind_hold ? 1 : 0, r.deck_accel_predicted ? 1 : 0);
   };
   const auto on_event = [&](const LandingEvent& e) {
     if (quiet || json) return;
@@ -258,12 +265,12 @@ int main(int argc, char** argv) {
   if (json) {
     std::printf("{\"outcome\":\"%s\",\"landed\":%s,\"time_to_land_s\":%s,\"touchdown_offset_m\":%s,"
                 "\"touchdown_rel_vz_mps\":%s,\"touchdown_tilt_deg\":%s,\"retries\":%d,\"sim_time_s\":%s,"
-                "\"wall_time_s\":%s,\"speedup\":%s,\"seed\":%llu,\"controller\":\"%s\",\"deck_oracle\":\"%s\",\"transitions\":[",
+                "\"wall_time_s\":%s,\"speedup\":%s,\"seed\":%llu,\"controller\":\"%s\",\"deck_oracle\":\"%s\",\"accel_predictor\":%s,\"transitions\":[",
                 sim::to_string(r.outcome), r.landed() ? "true" : "false", num(r.time_to_land_s, 2).c_str(),
                 num(td.offset_m, 4).c_str(), num(td.rel_vz_mps, 4).c_str(), num(td.tilt_deg, 2).c_str(), r.retries,
                 num(r.sim_time_s, 2).c_str(), num(out.wall_s, 4).c_str(), num(speedup, 0).c_str(),
                 static_cast<unsigned long long>(o.scenario.seed), examples::to_string(o.controller),
-                sim::to_string(o.scenario.deck_oracle));
+                sim::to_string(o.scenario.deck_oracle), o.deck_accel_prediction ? "true" : "false");
     for (std::size_t i = 0; i < out.events.size(); ++i) {
       const LandingEvent& e = out.events[i];
       char why[128];

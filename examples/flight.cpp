@@ -17,8 +17,9 @@ namespace deckland::examples {
 
 /// The LandingParams each controller flies with in this simulator.
 LandingParams<double> params_for(const FlightOptions& o) {
-  const LandingParams<double> base =
+  LandingParams<double> base =
       o.controller == ControllerKind::Paper ? LandingParams<double>::paper() : LandingParams<double>{};
+  if (o.controller == ControllerKind::Deckland && o.deck_accel_prediction) base.deck_accel_prediction = true;
   return sim::host_params(o.scenario, base);
 }
 

@@ -82,6 +82,9 @@ struct FlightOptions {
   sim::Scenario scenario{};
   ControllerKind controller = ControllerKind::Deckland;
   bool rendered_camera = false;
+  /// deckland only: LandingParams::deck_accel_prediction on (the deck acceleration predictor's
+  /// acceleration fed forward; off by default)
+  bool deck_accel_prediction = false;
 };
 
 struct FlightOutput {

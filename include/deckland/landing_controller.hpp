@@ -39,6 +39,7 @@
 #include "deckland/core/status.hpp"
 #include "deckland/core/time.hpp"
 #include "deckland/core/types.hpp"
+#include "deckland/estimation/deck_accel_predictor.hpp"
 #include "deckland/estimation/deck_predictor.hpp"
 #include "deckland/estimation/heave_filter.hpp"
 #include "deckland/estimation/pad_tracker.hpp"
@@ -90,6 +91,7 @@ struct LandingTelemetry {
   bool sway_predictor_healthy = false;  ///< both horizontal pad predictors (Params::sway_prediction)
   bool sway_coasting = false;           ///< the pad position is (partly) the sway prediction this tick
   bool feedforward_track = false;  ///< the acceleration fed forward is the feed-forward track's (Params::feedforward_accel_sd_mps2)
+  bool deck_accel_predicted = false;  ///< the deck acceleration fed forward is the deck acceleration predictor's (Params::deck_accel_prediction)
   int compensation_phase = 0;  ///< 0 approach, 1 hold (timing the touchdown), 2 final descent, 3 back off (off-centre)
   bool blind_hold = false;     ///< the approach or hold paused, no height measured (Params::blind_hold_after_s)
   bool off_pad_climb = false;  ///< off the pad below off_pad_clearance_m: the setpoint climbs to it (Params::off_pad_clearance_m)
@@ -137,6 +139,7 @@ class LandingController {
         pad_ff_(feedforward_tracker_params(params)),
         heave_(params.heave),
         deck_(params.deck_predictor),
+        deck_acc_(params.deck_accel_predictor),
         sway_{DeckPredictor<Scalar>(sway_params(params)), DeckPredictor<Scalar>(sway_params(params))},
         pi_(params.pi),
         comp_(params.compensation),
@@ -166,6 +169,7 @@ class LandingController {
     pad_ff_.reset();
     heave_.reset();
     deck_.reset();
+    deck_acc_.reset();
     sway_[0].reset();
     sway_[1].reset();
     sway_mean_ok_ = false;
@@ -432,6 +436,7 @@ class LandingController {
   [[nodiscard]] const HeaveFilter<Scalar>& heave_filter() const noexcept { return heave_; }
   [[nodiscard]] const PadTracker<Scalar>& pad_tracker() const noexcept { return pad_; }
   [[nodiscard]] const DeckPredictor<Scalar>& deck_predictor() const noexcept { return deck_; }
+  [[nodiscard]] const DeckAccelPredictor<Scalar>& deck_accel_predictor() const noexcept { return deck_acc_; }
   [[nodiscard]] const LandingTelemetry<Scalar>& telemetry() const noexcept { return tel_; }
 
  private:
@@ -710,6 +715,7 @@ class LandingController {
     const Mat3<Scalar> R = at.world_q_body.toRotationMatrix();
     const Scalar z_sensor = at.p_world_m.z() + (R * p_.body_t_range_sensor).z();
     static_cast<void>(deck_.push(heave_.time(), z_sensor + heave_.d_m()));
+    if (p_.deck_accel_prediction) static_cast<void>(deck_acc_.push(heave_.time(), z_sensor + heave_.d_m()));
   }
 
   // ------------------------------------------------------------ estimates
@@ -819,6 +825,7 @@ class LandingController {
     tel_.sway_predictor_healthy = sway_[0].healthy() && sway_[1].healthy();
     tel_.compensation_phase = comp_phase_;
     tel_.blind_hold = false;  // compensation_z() sets it
+    tel_.deck_accel_predicted = false;  // ... and this
   }
 
   void snapshot(TimeS t) noexcept {
@@ -1220,7 +1227,7 @@ class LandingController {
     const Scalar h_floor = std::isfinite(height_) ? std::min(Scalar(-0.2), height_ - Scalar(0.2)) : Scalar(-0.2);
     h_ref_ = std::clamp(h_ref_ + h_rate * dt, h_floor, std::max(h_floor, h_ceiling));
     vff.z() = deck_vz_ - h_rate;  // NED: a falling height reference is a downward velocity
-    aff.z() = heave_now_.a_deck_z_mps2();
+    aff.z() = deck_accel_z(t);
     // Backing off or blind, the setpoint climbs or holds its world height, never descends: it follows
     // a rising deck up, but not a deck estimate falling away (the range sensor past the deck's edge),
     // nor one dragged down by the vehicle's own descent (a filter that lost its range sensor
@@ -1242,6 +1249,17 @@ class LandingController {
       aff.z() = Scalar(0);
     }
     return z_hold_;
+  }
+
+  // The deck's vertical acceleration (NED) to feed forward: the deck acceleration predictor's when
+  // it is on (Params::deck_accel_prediction), healthy and answers; else the heave filter's Singer state.
+  Scalar deck_accel_z(TimeS t) noexcept {
+    Scalar a = Scalar(0);
+    if (p_.deck_accel_prediction && deck_acc_.predict(t, a) == Status::Ok) {
+      tel_.deck_accel_predicted = true;
+      return a;
+    }
+    return heave_now_.a_deck_z_mps2();
   }
 
   // Time the contact at a crest of the heave: the deck's highest point, where
@@ -1299,6 +1317,7 @@ class LandingController {
   HeaveFilter<Scalar> heave_;
   HeaveFilter<Scalar> heave_now_;
   DeckPredictor<Scalar> deck_;
+  DeckAccelPredictor<Scalar> deck_acc_;
   DeckPredictor<Scalar> sway_[2];  ///< the pad's NED x and y about its moving mean (Params::sway_prediction)
   PiTracker<Scalar> pi_;
   HeaveCompensator<Scalar> comp_;

@@ -33,6 +33,7 @@
 #include "deckland/control/slanted_descent.hpp"
 #include "deckland/core/frames.hpp"
 #include "deckland/core/types.hpp"
+#include "deckland/estimation/deck_accel_predictor.hpp"
 #include "deckland/estimation/deck_predictor.hpp"
 #include "deckland/estimation/heave_filter.hpp"
 #include "deckland/estimation/pad_tracker.hpp"
@@ -94,6 +95,7 @@ struct LandingParams {
   PadTrackerParams<Scalar> pad_tracker = default_pad_tracker();
   HeaveFilterParams<Scalar> heave = default_heave();
   DeckPredictorParams<Scalar> deck_predictor{};
+  DeckAccelPredictorParams<Scalar> deck_accel_predictor{};
   PiTrackerParams<Scalar> pi = default_pi();
   HeaveCompensationParams<Scalar> compensation{};
   PlacementParams<Scalar> placement = default_placement();
@@ -114,6 +116,13 @@ struct LandingParams {
   /// sensor's reach), the deck's height and speed come from the deck predictor once it is healthy,
   /// not from the filter, whose deck model knows nothing of the waves.
   bool predictor_fills_range_gaps = true;
+  /// In Compensation, the deck's vertical acceleration fed forward comes from the deck acceleration
+  /// predictor (deck_accel_predictor, a linear predictor learnt online) once it is healthy and while
+  /// it answers (through the range sensor's blind zone up to its horizon past the last reading),
+  /// instead of the heave filter's Singer state. Off by default: on the campaign grid (README) it
+  /// lowered the touchdown speed p95 at sea state 2 (0.56-0.59 to 0.45-0.55 m/s) but at sea state 4
+  /// it brought 10 hard contacts and 3 missed pads in 1,200 landings against 2 and 1.
+  bool deck_accel_prediction = false;
   /// With latency_compensation and velocity_feedforward: a pad lost from view for longer than
   /// max_pad_extrapolation_s is followed on a wave model of its horizontal motion (two AR predictors
   /// with deck_predictor's settings, on the track's position about its mean-velocity drift) once they
@@ -391,6 +400,7 @@ struct LandingParams {
     if (const char* f = pad_tracker.validate()) return {"pad_tracker", f};
     if (const char* f = heave.validate()) return {"heave", f};
     if (const char* f = deck_predictor.validate()) return {"deck_predictor", f};
+    if (const char* f = deck_accel_predictor.validate()) return {"deck_accel_predictor", f};
     if (const char* f = pi.validate()) return {"pi", f};
     if (const char* f = compensation.validate()) return {"compensation", f};
     if (const char* f = placement.validate()) return {"placement", f};

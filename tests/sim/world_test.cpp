@@ -193,5 +193,32 @@ TEST(World, TheDeckOracleFeedsTheTrueDeckMotionOnlyWhereItSays) {
   EXPECT_GT(active_measured, 100);
 }
 
+TEST(World, TheDeckAccelerationPredictorIsFedForwardOnlyWhenSwitchedOn) {
+  // GIVEN the paper's run at sea state 3 (seed 2), flown with the defaults and with
+  // LandingParams::deck_accel_prediction on
+  Scenario sc;
+  sc.seed = 2;
+  const Flight off = fly(sc, LandingParams<double>{}, true);
+  LandingParams<double> on_params;
+  on_params.deck_accel_prediction = true;
+  const Flight on = fly(sc, on_params, true);
+  // THEN with the defaults it is never used
+  for (const TickRecord& r : off.ticks) ASSERT_FALSE(r.deck_accel_predicted) << r.t_s;
+  // AND switched on, it feeds the vertical acceleration in Compensation only, finite and bounded,
+  // through the range sensor's blind zone too, and the flight lands
+  int used = 0, blind_zone = 0;
+  for (const TickRecord& r : on.ticks) {
+    if (!r.deck_accel_predicted) continue;
+    ++used;
+    ASSERT_EQ(r.state, LandingState::Compensation) << r.t_s;
+    ASSERT_TRUE(std::isfinite(r.sp_a_ff_ned.z())) << r.t_s;
+    EXPECT_LE(std::abs(r.sp_a_ff_ned.z()), 20.0) << r.t_s;
+    if (r.height_true < 0.085) ++blind_zone;
+  }
+  EXPECT_GT(used, 100);
+  EXPECT_GT(blind_zone, 0);
+  EXPECT_EQ(on.result.outcome, Outcome::Landed);
+}
+
 }  // namespace
 }  // namespace deckland::sim

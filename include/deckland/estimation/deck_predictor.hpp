@@ -29,6 +29,7 @@
 #include "deckland/core/status.hpp"
 #include "deckland/core/time.hpp"
 #include "deckland/core/types.hpp"
+#include "deckland/estimation/uniform_grid.hpp"
 
 namespace deckland {
 
@@ -76,11 +77,10 @@ class DeckPredictor {
   /// push() then answers InvalidParams and nothing is ever learnt; predict()
   /// answers NotInitialized with zeros, and the other queries are finite
   /// (internally the defaults stand in, so no invalid value is ever used).
-  explicit DeckPredictor(const Params& p = {}) noexcept : p_(p) {
-    if (p_.validate() != nullptr) {
-      config_ok_ = false;
-      p_ = Params{};
-    }
+  explicit DeckPredictor(const Params& p = {}) noexcept
+      : p_(p.validate() == nullptr ? p : Params{}),
+        config_ok_(p.validate() == nullptr),
+        grid_(p_.sample_period_s, p_.max_gap_s) {
     reset();
   }
 
@@ -90,7 +90,7 @@ class DeckPredictor {
     coeff_.setZero();
     P_ = MatN::Identity() * p_.initial_p;
     restart_history();
-    t_last_in_ = std::numeric_limits<double>::quiet_NaN();
+    grid_.reset();
     err_sq_ = Scalar(0);
     err_n_ = 0;
     var_ = Scalar(0);
@@ -118,33 +118,13 @@ class DeckPredictor {
     // A deck more than kMaxAbsZ_m from the NED origin is no deck: its squares would overflow the
     // RLS and the error statistics (found by tests/fuzz). Nothing changed.
     if (!(std::abs(z_m) <= kMaxAbsZ_m)) return Status::OutOfRange;
-    const Status order = check_stamp_order(t, t_last_in_);
-    if (order != Status::Ok) return order;
-    Status result = Status::Ok;
-    if (std::isnan(t_last_in_) || t - t_last_in_ > p_.max_gap_s) {
-      if (!std::isnan(t_last_in_)) result = Status::TimeGap;
-      start_history(t, z_m);
-    } else {
-      if (!(grid_time(n_grid_ + 1.0) > t_grid_)) return Status::InvalidArgument;  // nothing changed
-      // emit every grid point between the previous input and this one (linear interpolation)
-      const int max_steps = 2 * static_cast<int>(std::ceil(p_.max_gap_s / p_.sample_period_s)) + 2;
-      int steps = 0;
-      while (t_grid_ <= t && steps < max_steps) {
-        const Scalar u = Scalar((t_grid_ - t_last_in_) / (t - t_last_in_));
-        add_grid_sample(z_last_in_ + u * (z_m - z_last_in_));
-        t_newest_grid_ = t_grid_;
-        n_grid_ += 1.0;
-        t_grid_ = grid_time(n_grid_);
-        ++steps;
-      }
-      if (t_grid_ <= t) {  // the bound was reached: the grid stalled at a huge stamp
-        start_history(t, z_m);
-        result = Status::TimeGap;
-      }
-    }
-    t_last_in_ = t;
-    z_last_in_ = z_m;
-    return result;
+    return grid_.push(
+        t, z_m,
+        [this](Scalar z) {
+          restart_history();
+          mean_ = z;
+        },
+        [this](Scalar z) { add_grid_sample(z); });
   }
 
   /// Predicted deck position (NED z, m) and vertical velocity (m/s) at time
@@ -161,7 +141,7 @@ class DeckPredictor {
     vz_mps = Scalar(0);
     if (n_hist_ == 0) return Status::NotInitialized;
     if (!std::isfinite(t)) return Status::TimeNonFinite;
-    const double t0 = t_newest_grid_;
+    const double t0 = grid_.newest_s();
     double ahead = std::clamp(t - t0, 0.0, p_.max_horizon_s);
     const int k = static_cast<int>(std::floor(ahead / p_.sample_period_s));
     const Scalar frac = Scalar(ahead / p_.sample_period_s - k);
@@ -195,7 +175,7 @@ class DeckPredictor {
 
   /// True once warmup_s of continuous input has been seen and the model is fitted.
   [[nodiscard]] bool healthy() const noexcept {
-    return n_hist_ >= Order && (t_last_in_ - t_first_) >= p_.warmup_s && std::isfinite(rmse_1s_m());
+    return n_hist_ >= Order && (grid_.last_input_s() - grid_.first_s()) >= p_.warmup_s && std::isfinite(rmse_1s_m());
   }
   /// Root-mean-square error of the model's own 1-s predictions so far
   /// (exponentially weighted like the fit), m; NaN before the first check.
@@ -208,7 +188,7 @@ class DeckPredictor {
   [[nodiscard]] Scalar mean_m() const noexcept { return mean_; }
   /// Time of the newest grid sample (s): the earliest time predict() resolves; NaN before any input.
   [[nodiscard]] TimeS newest_sample_s() const noexcept {
-    return n_hist_ == 0 ? std::numeric_limits<double>::quiet_NaN() : t_newest_grid_;
+    return n_hist_ == 0 ? std::numeric_limits<double>::quiet_NaN() : grid_.newest_s();
   }
 
  private:
@@ -216,21 +196,6 @@ class DeckPredictor {
   [[nodiscard]] Scalar hist(int i) const noexcept {
     return hist_[static_cast<std::size_t>((head_ - 1 - i + 2 * kHist) % kHist)];
   }
-
-  // A new history on the single sample z at t.
-  void start_history(TimeS t, Scalar z) noexcept {
-    restart_history();
-    t_grid_ = t;
-    mean_ = z;
-    t_first_ = t;
-    add_grid_sample(z);
-    t_newest_grid_ = t;
-    n_grid_ = 1.0;
-    t_grid_ = grid_time(n_grid_);
-  }
-
-  // Time of grid point n of the current history.
-  [[nodiscard]] double grid_time(double n) const noexcept { return t_first_ + n * p_.sample_period_s; }
 
   void restart_history() noexcept {
     n_hist_ = 0;
@@ -318,12 +283,7 @@ class DeckPredictor {
   int n_hist_ = 0;
   Scalar mean_ = Scalar(0);
   Scalar var_ = Scalar(0);
-  double t_grid_ = 0.0;         ///< time of the next grid point, grid_time(n_grid_)
-  double n_grid_ = 0.0;         ///< index of the next grid point in the current history
-  double t_newest_grid_ = 0.0;  ///< time of the newest grid sample
-  double t_first_ = 0.0;
-  double t_last_in_ = std::numeric_limits<double>::quiet_NaN();
-  Scalar z_last_in_ = Scalar(0);
+  UniformGrid grid_;
   std::array<Scalar, static_cast<std::size_t>(kPending)> pending_{};
   int pending_head_ = 0;
   int pending_n_ = 0;
