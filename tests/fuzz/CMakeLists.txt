@@ -1,7 +1,7 @@
 # tests/fuzz — libFuzzer harnesses (clang++ only; the `fuzz` preset builds them).
 #
 #   fuzz_fusion        planar pose + multi-tag fusion         (fuzz_fusion.hpp)
-#   fuzz_heave_filter  HeaveFilter, DeckPredictor, PadTracker (fuzz_heave_filter.hpp)
+#   fuzz_heave_filter  HeaveFilter, DeckPredictor, DeckAccelPredictor, PadTracker (fuzz_heave_filter.hpp)
 #   fuzz_controller    LandingController from a byte stream   (fuzz_controller.hpp)
 #   fuzz_seed_gen      writes the seed corpora under corpus/  (not a fuzzer)
 #

@@ -1,4 +1,5 @@
-// tests/fuzz/fuzz_heave_filter.hpp — the estimation harness: HeaveFilter, DeckPredictor, PadTracker.
+// tests/fuzz/fuzz_heave_filter.hpp — the estimation harness: HeaveFilter, DeckPredictor, DeckAccelPredictor,
+// PadTracker.
 //
 // Input: a parameter variant for the heave filter and the deck predictor,
 // then a sequence of calls with stamps, ranges, tilts, sds, accelerations,
@@ -22,9 +23,9 @@
 //     2 heave.update_vision(stamp, num distance x0.05, num sd x0.005)
 //     3 heave.reset()
 //     4 heave.set_params(variant u8 as above)
-//     5 deck.push(stamp, num z x0.01)
-//     6 deck.predict(stamp; the clock does not move)
-//     7 deck.reset()
+//     5 deck.push(stamp, num z x0.01), and the same into the DeckAccelPredictor (default params)
+//     6 deck.predict(stamp; the clock does not move), and the DeckAccelPredictor's predict
+//     7 deck.reset(), and the DeckAccelPredictor's
 //     8 pad.update(stamp, num north, east, down x0.1, num yaw x0.03,
 //                  u8 cov mode: even = diagonal (3 x num sd x0.01, squared),
 //                  odd = full (9 x num x0.001, as given))
@@ -37,7 +38,8 @@
 // Checks after every call: the status is an enumerator; when initialised,
 // HeaveFilter's state and covariance are finite, P is exactly symmetric with
 // a non-negative diagonal; DeckPredictor's model, mean and predictions are
-// finite; PadTracker's position, velocity, yaw and covariance are finite and
+// finite; DeckAccelPredictor's maps are finite and its prediction is 0 unless Ok, finite and
+// within max_abs_accel_mps2 when Ok; PadTracker's position, velocity, yaw and covariance are finite and
 // its covariance symmetric (1e-9 relative).
 #pragma once
 
@@ -47,6 +49,7 @@
 
 #include "fuzz_common.hpp"
 
+#include "deckland/estimation/deck_accel_predictor.hpp"
 #include "deckland/estimation/deck_predictor.hpp"
 #include "deckland/estimation/heave_filter.hpp"
 #include "deckland/estimation/pad_tracker.hpp"
@@ -141,6 +144,20 @@ void check_deck(const Predictor& d, Status s) noexcept {
   FUZZ_CHECK(!std::isinf(d.rmse_1s_m()));
 }
 
+inline void check_deck_accel(const DeckAccelPredictor<double>& d, Status s) noexcept {
+  FUZZ_CHECK(valid_status(s));
+  FUZZ_CHECK(d.weights().allFinite());
+}
+
+inline void check_deck_accel_prediction(Status s, double a) noexcept {
+  FUZZ_CHECK(valid_status(s));
+  if (s == Status::Ok) {
+    FUZZ_CHECK(std::isfinite(a) && std::abs(a) <= DeckAccelPredictorParams<double>{}.max_abs_accel_mps2);
+  } else {
+    FUZZ_CHECK(a == 0.0);
+  }
+}
+
 inline void check_deck_prediction(Status s, double z, double vz) noexcept {
   FUZZ_CHECK(valid_status(s));
   FUZZ_CHECK(std::isfinite(z) && std::isfinite(vz));
@@ -198,6 +215,7 @@ inline int run_heave(const std::uint8_t* data, std::size_t size) noexcept {
              deck_variant % 4, dp.sample_period_s, dp.max_gap_s, dp.forgetting, dp.validate() ? dp.validate() : "valid");
   HeaveFilter<double> heave(hp);
   DeckPredictor<double> deck(dp);
+  DeckAccelPredictor<double> deck_accel;
   PadTracker<double> pad;
   double clock = 0.0;
   int calls = 0;
@@ -256,6 +274,9 @@ inline int run_heave(const std::uint8_t* data, std::size_t size) noexcept {
         FUZZ_TRACE("deck.push(%.17g, %.17g) -> %s  mean %.17g sd %.17g\n", t, z, to_string(s), deck.mean_m(),
                    deck.heave_sd_m());
         check_deck(deck, s);
+        const Status sa = deck_accel.push(t, z);
+        FUZZ_TRACE("deck_accel.push -> %s\n", to_string(sa));
+        check_deck_accel(deck_accel, sa);
         break;
       }
       case HeaveOp::DeckPredict: {
@@ -265,12 +286,18 @@ inline int run_heave(const std::uint8_t* data, std::size_t size) noexcept {
         FUZZ_TRACE("deck.predict(%.17g) -> %s  z %.17g vz %.17g\n", t, to_string(s), z, vz);
         check_deck_prediction(s, z, vz);
         static_cast<void>(deck.healthy());
+        double a = 1.0;
+        const Status sa = deck_accel.predict(t, a);
+        FUZZ_TRACE("deck_accel.predict(%.17g) -> %s  a %.17g\n", t, to_string(sa), a);
+        check_deck_accel_prediction(sa, a);
         break;
       }
       case HeaveOp::DeckReset:
         deck.reset();
+        deck_accel.reset();
         FUZZ_TRACE("deck.reset()\n");
         check_deck(deck, Status::Ok);
+        check_deck_accel(deck_accel, Status::Ok);
         break;
       case HeaveOp::PadUpdate: {
         PadInWorld<double> m;
