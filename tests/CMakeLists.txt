@@ -100,8 +100,12 @@ if(TARGET deckland-sim)
   add_test(NAME deckland_sim_bad_oracle_exits_2
     COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:deckland-sim>;--oracle;always" -DCODE=2 -DTEXT=--oracle
       -P ${CMAKE_CURRENT_SOURCE_DIR}/examples/expect_exit.cmake)
+  # the deck acceleration predictor switched on: named in the JSON, and the paper's run still lands
+  add_test(NAME deckland_sim_accel_predictor COMMAND deckland-sim --accel-predictor --json)
+  set_tests_properties(deckland_sim_accel_predictor PROPERTIES
+    PASS_REGULAR_EXPRESSION "\"outcome\":\"landed\".*\"accel_predictor\":true")
   set_tests_properties(deckland_sim_same_seed_same_csv deckland_sim_bad_flag_exits_2 deckland_sim_default_landing_with_plot
-    deckland_sim_bad_oracle_exits_2 PROPERTIES LABELS "example")
+    deckland_sim_bad_oracle_exits_2 deckland_sim_accel_predictor PROPERTIES LABELS "example")
 endif()
 if(TARGET deckland-deck-prediction)
   add_test(NAME deckland_deck_prediction_sway COMMAND deckland-deck-prediction --sway --seeds 1 --minutes 2)
