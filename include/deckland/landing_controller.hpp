@@ -91,7 +91,7 @@ struct LandingTelemetry {
   bool sway_predictor_healthy = false;  ///< both horizontal pad predictors (Params::sway_prediction)
   bool sway_coasting = false;           ///< the pad position is (partly) the sway prediction this tick
   bool feedforward_track = false;  ///< the acceleration fed forward is the feed-forward track's (Params::feedforward_accel_sd_mps2)
-  bool deck_accel_predicted = false;  ///< the deck acceleration fed forward is the deck acceleration predictor's (Params::deck_accel_prediction)
+  bool deck_accel_predicted = false;  ///< the vertical acceleration fed forward this tick is the deck acceleration predictor's (Params::deck_accel_prediction)
   int compensation_phase = 0;  ///< 0 approach, 1 hold (timing the touchdown), 2 final descent, 3 back off (off-centre)
   bool blind_hold = false;     ///< the approach or hold paused, no height measured (Params::blind_hold_after_s)
   bool off_pad_climb = false;  ///< off the pad below off_pad_clearance_m: the setpoint climbs to it (Params::off_pad_clearance_m)
@@ -1071,6 +1071,7 @@ class LandingController {
         z = floor;
         vff(2) = std::isfinite(deck_vz_) ? std::min(deck_vz_, Scalar(0)) : kNaN;
         aff(2) = kNaN;
+        tel_.deck_accel_predicted = false;
       }
       if (machine_.state() == LandingState::Ascending || machine_.state() == LandingState::Descending)
         z_ref_ = std::min(z_ref_, z);
@@ -1247,6 +1248,7 @@ class LandingController {
     } else {
       vff.z() = std::min(vff.z(), Scalar(0));
       aff.z() = Scalar(0);
+      tel_.deck_accel_predicted = false;
     }
     return z_hold_;
   }

@@ -120,8 +120,8 @@ struct LandingParams {
   /// predictor (deck_accel_predictor, a linear predictor learnt online) once it is healthy and while
   /// it answers (through the range sensor's blind zone up to its horizon past the last reading),
   /// instead of the heave filter's Singer state. Off by default: on the campaign grid (README) it
-  /// lowered the touchdown speed p95 at sea state 2 (0.56-0.59 to 0.45-0.55 m/s) but at sea state 4
-  /// it brought 10 hard contacts and 3 missed pads in 1,200 landings against 2 and 1.
+  /// lowered the touchdown speed p95 at sea state 2 (0.56-0.59 to 0.48-0.57 m/s) but at sea state 4
+  /// it brought 8 hard contacts and 4 missed pads in 1,200 landings against 2 and 1.
   bool deck_accel_prediction = false;
   /// With latency_compensation and velocity_feedforward: a pad lost from view for longer than
   /// max_pad_extrapolation_s is followed on a wave model of its horizontal motion (two AR predictors

@@ -95,27 +95,38 @@ TEST(DeckAccelPredictor, TheSimulatedSeaState3DeckIsPredictedBetterThanByItsMean
 }
 
 TEST(DeckAccelPredictor, ItIsHealthyOnlyAfterWarmUpAndAFullHistoryAndAnswersUpToItsHorizon) {
-  // GIVEN a fresh predictor
+  // GIVEN a fresh predictor with the default warm-up (5 s of training rows) and one without any
   DeckAccelPredictor<double> pred;
+  DeckAccelPredictorParams<double> p0;
+  p0.warmup_s = 0.0;
+  DeckAccelPredictor<double> eager(p0);
   double a = 1.0;
   EXPECT_EQ(pred.predict(0.0, a), Status::NotInitialized);
   EXPECT_EQ(a, 0.0);
   EXPECT_TRUE(std::isnan(pred.newest_sample_s()));
   EXPECT_TRUE(std::isnan(pred.smoothed_past_accel_mps2()));
-  // WHEN fed a 5-s sinusoid for 3 s
+  // WHEN both are fed a 5-s sinusoid at 30 Hz for 6 s (90 grid samples: training rows start at the
+  // 54th, 2m + Heads + History, so ~2.5 s of rows)
   auto z = [](double t) { return 0.2 * std::sin(2.0 * kPi<double> * t / 5.0); };
   int k = 0;
-  for (; k < 90; ++k) ASSERT_EQ(pred.push(k / dap_kRateHz, z(k / dap_kRateHz)), Status::Ok);
-  // THEN it is not healthy yet (the fit has not seen warmup_s = 5 s of rows)
+  for (; k < 180; ++k) {
+    ASSERT_EQ(pred.push(k / dap_kRateHz, z(k / dap_kRateHz)), Status::Ok);
+    ASSERT_EQ(eager.push(k / dap_kRateHz, z(k / dap_kRateHz)), Status::Ok);
+  }
+  // THEN only the one without a warm-up is healthy
+  EXPECT_TRUE(eager.healthy());
   EXPECT_FALSE(pred.healthy());
-  EXPECT_EQ(pred.predict(3.0, a), Status::NotInitialized);
-  // WHEN fed for 10 s more
-  for (; k < 390; ++k) ASSERT_EQ(pred.push(k / dap_kRateHz, z(k / dap_kRateHz)), Status::Ok);
-  // THEN it is, and it answers up to horizon_s() past its newest sample, OutOfRange beyond
+  EXPECT_EQ(pred.predict(6.0, a), Status::NotInitialized);
+  // WHEN fed for 4 s more (~6.5 s of rows)
+  for (; k < 300; ++k) ASSERT_EQ(pred.push(k / dap_kRateHz, z(k / dap_kRateHz)), Status::Ok);
+  // THEN it is healthy too, and it answers up to horizon_s() past its newest sample, OutOfRange beyond
   ASSERT_TRUE(pred.healthy());
   const double t0 = pred.newest_sample_s();
   EXPECT_NEAR(pred.horizon_s(), (3 + 12) / 15.0, 1e-12);
-  EXPECT_EQ(pred.predict(t0 - 5.0, a), Status::Ok);  // before the newest sample: the horizon-0 value
+  double a_now = 0.0, a_past = 1.0;
+  EXPECT_EQ(pred.predict(t0, a_now), Status::Ok);
+  EXPECT_EQ(pred.predict(t0 - 5.0, a_past), Status::Ok);  // before the newest sample: the value at it
+  EXPECT_EQ(a_past, a_now);
   EXPECT_EQ(pred.predict(t0 + pred.horizon_s() - 1e-6, a), Status::Ok);
   EXPECT_TRUE(std::isfinite(a));
   a = 1.0;
@@ -130,13 +141,22 @@ TEST(DeckAccelPredictor, AGapRestartsTheHistoryKeepsTheFitAndAResetForgetsBoth) 
   auto z = [](double t) { return 0.2 * std::sin(2.0 * kPi<double> * t / 5.0); };
   for (int k = 0; k < 600; ++k) ASSERT_EQ(pred.push(k / dap_kRateHz, z(k / dap_kRateHz)), Status::Ok);
   ASSERT_TRUE(pred.healthy());
-  // WHEN the input stops for longer than max_gap_s
-  const double t1 = 20.0 + 2.0;
+  const auto w = pred.weights();
+  // WHEN the input stops for longer than max_gap_s (0.15 s: a sonar dropout is not bridged by a line)
+  const double t1 = 599 / dap_kRateHz + 0.5;
   EXPECT_EQ(pred.push(t1, z(t1)), Status::TimeGap);
-  // THEN it is unhealthy until History + m + 1 new grid samples are in, then healthy on the old fit
+  // THEN the fit is kept, and it is unhealthy until History + m + 1 = 40 grid samples are in
+  EXPECT_EQ(pred.weights(), w);
   EXPECT_FALSE(pred.healthy());
-  for (int k = 1; k <= 30 * 3; ++k) ASSERT_EQ(pred.push(t1 + k / dap_kRateHz, z(t1 + k / dap_kRateHz)), Status::Ok);
-  EXPECT_TRUE(pred.healthy());
+  const double g = DeckAccelPredictorParams<double>{}.sample_period_s;
+  for (int j = 1; j <= 38; ++j) {  // inputs half a grid period after grid point j: one sample each
+    const double t = t1 + (j + 0.5) * g;
+    ASSERT_EQ(pred.push(t, z(t)), Status::Ok);
+  }
+  EXPECT_FALSE(pred.healthy()) << "39 samples";
+  const double t40 = t1 + 39.5 * g;
+  ASSERT_EQ(pred.push(t40, z(t40)), Status::Ok);
+  EXPECT_TRUE(pred.healthy()) << "40 samples";
   // WHEN it is reset
   pred.reset();
   // THEN it is as new
@@ -170,27 +190,34 @@ TEST(DeckAccelPredictor, BadInputsAnswerAStatusAndChangeNothing) {
   EXPECT_EQ(pred.push(t_last + 1.0 / dap_kRateHz, 0.0), Status::Ok);
 }
 
-TEST(DeckAccelPredictor, AnAbsurdPredictionIsRefusedNotPassedOn) {
-  // GIVEN a predictor fitted on a deck heaving 2 m at a 1-s period (acceleration amplitude ~79 m/s^2)
+TEST(DeckAccelPredictor, AnAccelerationBeyondItsBoundIsNeitherLearntNorPassedOn) {
+  // GIVEN a deck heaving 10 m at a 4-s period: acceleration amplitude 24.7 m/s^2, beyond
+  // max_abs_accel_mps2 (20) around every crest and trough
   DeckAccelPredictor<double> pred;
-  for (int k = 0; k < 30 * 20; ++k) {
+  auto z = [](double t) { return 10.0 * std::sin(2.0 * kPi<double> / 4.0 * t); };
+  for (int k = 0; k < 30 * 40; ++k) {
     const double t = k / dap_kRateHz;
-    ASSERT_EQ(pred.push(t, 2.0 * std::sin(2.0 * kPi<double> * t)), Status::Ok);
+    ASSERT_EQ(pred.push(t, z(t)), Status::Ok);
   }
+  // THEN the rows whose targets are all within the bound were learnt (it is healthy)
   ASSERT_TRUE(pred.healthy());
-  // WHEN it predicts at the crests and troughs
-  int refused = 0;
+  // AND WHEN it predicts through a period
+  int refused = 0, answered = 0;
   for (int i = 0; i < 15; ++i) {
     double a = 0;
-    const Status s = pred.predict(pred.newest_sample_s() + i / 30.0, a);
-    if (s == Status::OutOfRange) ++refused;
-    // THEN an answer is within max_abs_accel_mps2 (20) or refused as OutOfRange with 0
-    EXPECT_LE(std::abs(a), 20.0);
-    if (s != Status::Ok) {
+    const Status s = pred.predict(pred.newest_sample_s() + i / 15.0, a);  // up to its 1-s horizon
+    // THEN an answer is within the bound, or refused as OutOfRange with 0
+    if (s == Status::OutOfRange) {
+      ++refused;
       EXPECT_EQ(a, 0.0);
+    } else {
+      ASSERT_EQ(s, Status::Ok);
+      ++answered;
+      EXPECT_LE(std::abs(a), 20.0);
     }
   }
   EXPECT_GT(refused, 0);
+  EXPECT_GT(answered, 0);
 }
 
 TEST(DeckAccelPredictor, InvalidParamsAreNamedAndNothingIsLearnt) {
@@ -209,6 +236,7 @@ TEST(DeckAccelPredictor, InvalidParamsAreNamedAndNothingIsLearnt) {
   EXPECT_STREQ(bad([](P& p) { p.warmup_s = -1.0; }), "warmup_s");
   EXPECT_STREQ(bad([](P& p) { p.max_gap_s = 100.0; }), "max_gap_s");
   EXPECT_STREQ(bad([](P& p) { p.ridge = -1.0; }), "ridge");
+  EXPECT_STREQ(bad([](P& p) { p.ridge = 0.0; }), "ridge");
   EXPECT_STREQ(bad([](P& p) { p.max_abs_accel_mps2 = 0.0; }), "max_abs_accel_mps2");
   P p;
   p.memory_s = -5.0;

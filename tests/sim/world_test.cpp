@@ -201,23 +201,28 @@ TEST(World, TheDeckAccelerationPredictorIsFedForwardOnlyWhenSwitchedOn) {
   const Flight off = fly(sc, LandingParams<double>{}, true);
   LandingParams<double> on_params;
   on_params.deck_accel_prediction = true;
-  const Flight on = fly(sc, on_params, true);
+  LandingController<double> controller(reference_pad<double>(), host_params(sc, on_params));
+  ASSERT_EQ(controller.config_status(), Status::Ok);
+  World<LandingController<double>> world(sc, controller);
   // THEN with the defaults it is never used
   for (const TickRecord& r : off.ticks) ASSERT_FALSE(r.deck_accel_predicted) << r.t_s;
-  // AND switched on, it feeds the vertical acceleration in Compensation only, finite and bounded,
-  // through the range sensor's blind zone too, and the flight lands
+  // AND switched on, on the ticks it says so, in Compensation only, the vertical acceleration fed
+  // forward is the predictor's at that tick, through the range sensor's blind zone too; and it lands
   int used = 0, blind_zone = 0;
-  for (const TickRecord& r : on.ticks) {
+  while (world.step()) {
+    if (!world.control_tick()) continue;
+    const TickRecord& r = world.last_record();
     if (!r.deck_accel_predicted) continue;
     ++used;
     ASSERT_EQ(r.state, LandingState::Compensation) << r.t_s;
-    ASSERT_TRUE(std::isfinite(r.sp_a_ff_ned.z())) << r.t_s;
-    EXPECT_LE(std::abs(r.sp_a_ff_ned.z()), 20.0) << r.t_s;
+    double a = 0.0;
+    ASSERT_EQ(controller.deck_accel_predictor().predict(r.t_s, a), Status::Ok) << r.t_s;
+    EXPECT_NEAR(r.sp_a_ff_ned.z(), a, 1e-9) << r.t_s;
     if (r.height_true < 0.085) ++blind_zone;
   }
   EXPECT_GT(used, 100);
   EXPECT_GT(blind_zone, 0);
-  EXPECT_EQ(on.result.outcome, Outcome::Landed);
+  EXPECT_EQ(world.result().outcome, Outcome::Landed);
 }
 
 }  // namespace

@@ -1,4 +1,4 @@
-// deckland/estimation/deck_accel_predictor.hpp — the deck's vertical acceleration, now and up to ~0.7 s ahead.
+// deckland/estimation/deck_accel_predictor.hpp — the deck's vertical acceleration, now and up to 1 s ahead.
 //
 // Beyond the paper. A vehicle tracking a heaving deck needs the deck's
 // acceleration fed forward: its own vertical loop lags, and every m/s^2 it
@@ -8,12 +8,15 @@
 // autoregressive model of the heave (deck_predictor.hpp) differentiated twice
 // is worse. With the TRUE deck acceleration fed forward (and the controller's
 // own velocity) the touchdown speed p95 falls from 0.56-0.59 to 0.37-0.40 m/s
-// at sea state 2 (README, "the deck oracle").
+// at sea state 2 (measured on a patched copy of the simulator, not in the
+// repository: README, "What limits the touchdown speed").
 //
 // Method: a direct multi-step linear (Wiener) predictor learnt online. The
 // deck's vertical position (NED z, m), from any source at any rate, is
 // resampled on a uniform grid (sample_period_s, linear interpolation between
-// consecutive inputs). The deck acceleration at grid sample u is known, a
+// consecutive inputs; a gap over max_gap_s, 0.15 s by default, restarts the
+// history instead, so that no straight line bridged across a sensor dropout
+// is learnt or read as deck motion). The deck acceleration at grid sample u is known, a
 // little later, from the samples around it: the second derivative of a
 // least-squares quadratic over u - m .. u + m (m = smoothing_half_samples;
 // acceleration_from_samples()). For every horizon k = 0 .. Heads - 1, a linear
@@ -38,7 +41,7 @@
 // unpredicted, and the error grows fast with the input noise (2 cm: 0.50 /
 // 0.68 / 0.70). On the landing controller's own deck estimate (range readings
 // beyond the trusted range are noisier) its error at sea state 3 was 0.70
-// m/s^2, no better than the heave filter's, though without its 0.16-s lag: see
+// m/s^2, no better than the heave filter's 0.71, though without its 0.18-s lag: see
 // LandingParams::deck_accel_prediction for what it does to the landings.
 //
 // Units: s, m, m/s^2. No allocation; noexcept; fixed capacity; the per-sample
@@ -67,8 +70,8 @@ struct DeckAccelPredictorParams {
   int smoothing_half_samples = 3;       ///< grid samples each side of the acceleration fit (3: +-0.2 s); 1..kMaxHalf
   double memory_s = 60.0;               ///< s, time constant of the forgetting; > 10 sample periods
   double warmup_s = 5.0;                ///< s of fitted samples before predictions count as healthy; >= 0
-  double max_gap_s = 1.0;               ///< s, longer without input: the fit stays, the history restarts; <= 60
-  Scalar ridge = Scalar(1e-3);          ///< ridge, relative to the normal matrix's mean diagonal; [0, 1]
+  double max_gap_s = 0.15;              ///< s, longer without input: the fit stays, the history restarts; <= 60
+  Scalar ridge = Scalar(1e-3);          ///< ridge, relative to the normal matrix's mean diagonal; [1e-6, 1]
   Scalar max_abs_accel_mps2 = Scalar(20);  ///< m/s^2: a prediction beyond this is refused (OutOfRange); > 0
 
   static constexpr int kMaxHalf = 8;
@@ -81,7 +84,8 @@ struct DeckAccelPredictorParams {
     if (!(std::isfinite(max_gap_s) && max_gap_s > sample_period_s && max_gap_s <= 60.0 &&
           max_gap_s <= 1e4 * sample_period_s))
       return "max_gap_s";
-    if (!(std::isfinite(ridge) && ridge >= Scalar(0) && ridge <= Scalar(1))) return "ridge";
+    // a ridge of 0 left the normal matrix of a narrow-band deck singular (LDLT then divides by ~1e-17)
+    if (!(std::isfinite(ridge) && ridge >= Scalar(1e-6) && ridge <= Scalar(1))) return "ridge";
     if (!(std::isfinite(max_abs_accel_mps2) && max_abs_accel_mps2 > Scalar(0))) return "max_abs_accel_mps2";
     return nullptr;
   }
@@ -99,8 +103,10 @@ template <typename Scalar, std::size_t N>
     s4 += Scalar(i * i) * Scalar(i * i);
   }
   const Scalar den = Scalar(g * g) * (s4 - s2 * s2 / n);
+  // relative to the centre sample (exact: the weights sum to zero), so a large z costs no precision
+  const Scalar zc = z[static_cast<std::size_t>(m)];
   Scalar a = 0;
-  for (int i = -m; i <= m; ++i) a += (Scalar(i * i) - s2 / n) * z[static_cast<std::size_t>(i + m)];
+  for (int i = -m; i <= m; ++i) a += (Scalar(i * i) - s2 / n) * (z[static_cast<std::size_t>(i + m)] - zc);
   return Scalar(2) * a / den;
 }
 
@@ -157,8 +163,8 @@ class DeckAccelPredictor {
 
   /// The deck's vertical acceleration (NED, down positive, m/s^2) predicted at t. t before the newest
   /// grid sample gives the horizon-0 value. Statuses, with a_mps2 = 0 on anything but Ok:
-  /// NotInitialized (not healthy(): no fit yet, or fewer than History samples since the history
-  /// (re)started), TimeNonFinite, OutOfRange (t more than horizon_s() past the newest sample, or a
+  /// NotInitialized (not healthy(): no fit yet, or fewer than History + smoothing_half_samples + 1
+  /// samples since the history (re)started), TimeNonFinite, OutOfRange (t more than horizon_s() past the newest sample, or a
   /// prediction beyond max_abs_accel_mps2), NonFinite.
   [[nodiscard]] Status predict(TimeS t, Scalar& a_mps2) const noexcept {
     a_mps2 = Scalar(0);
@@ -184,7 +190,7 @@ class DeckAccelPredictor {
   }
 
   /// True when the maps have been fitted on at least warmup_s of samples and the current history
-  /// holds History samples.
+  /// holds History + smoothing_half_samples + 1 samples (what predict() reads).
   [[nodiscard]] bool healthy() const noexcept {
     return fitted_ && n_hist_ >= History + p_.smoothing_half_samples + 1 && fitted_s_ >= p_.warmup_s;
   }
@@ -245,7 +251,9 @@ class DeckAccelPredictor {
     features(back_u, x);
     Eigen::Matrix<Scalar, 1, Heads> y;
     for (int k = 0; k < Heads; ++k) y(k) = target(back_u - (m + 1 + k) - m);
-    if (!x.allFinite() || !y.allFinite()) return;
+    // an absurd target (a reading far off the deck that got through) is not learnt: one such row
+    // would dominate the sums for many memory_s
+    if (!x.allFinite() || !y.allFinite() || !(y.cwiseAbs().maxCoeff() <= p_.max_abs_accel_mps2)) return;
     const Scalar lambda = Scalar(std::exp(-p_.sample_period_s / p_.memory_s));
     A_ = lambda * A_ + x * x.transpose();
     B_ = lambda * B_ + x * y;
