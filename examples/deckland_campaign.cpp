@@ -56,7 +56,8 @@ void usage() {
       "  --accel-predictor    deckland feeds the deck acceleration predictor's acceleration forward\n"
       "                       (LandingParams::deck_accel_prediction, off by default)\n"
       "  --jobs N             worker threads (default: all cores)\n"
-      "  --json FILE          write every run and every cell as JSON (- = stdout)\n"
+      "  --json FILE          write every run and every cell as JSON (- = stdout); each run carries\n"
+      "                       the deckland-sim command that flies it again (\"replay\")\n"
       "  --plot FILE.png      heat map of the success rate per cell and touchdown scatter\n"
       "                       (/usr/bin/python3 with python3-matplotlib)\n"
       "  --quiet              no progress bar\n",
@@ -143,6 +144,7 @@ int main(int argc, char** argv) {
   sim::DeckOracle oracle = sim::DeckOracle::Off;
   std::string json_path, plot_path;
   bool quiet = false, accel_predictor = false;
+  std::string faults_arg = "none", oracle_arg = "off";
   for (int i = 1; i < argc; ++i) {
     const std::string flag = argv[i];
     if (flag == "--help" || flag == "-h") {
@@ -200,8 +202,10 @@ int main(int argc, char** argv) {
       }
     } else if (flag == "--faults") {
       if (!examples::parse_faults(val, faults)) fail("bad value '" + val + "' for --faults");
+      faults_arg = val;
     } else if (flag == "--oracle") {
       if (!examples::parse_deck_oracle(val, oracle)) fail("bad value '" + val + "' for --oracle (off, deck, deck-measured)");
+      oracle_arg = val;
     } else if (flag == "--json") {
       json_path = val;
     } else if (flag == "--plot") {
@@ -349,14 +353,23 @@ int main(int argc, char** argv) {
     for (std::size_t i = 0; i < work.size(); ++i) {
       const Run& r = work[i];
       const sim::FlightResult& fr = r.out.result;
+      const Cell& c = cells[r.cell];
+      // the deckland-sim command that flies this run again (its inputs to 17 digits)
+      char replay[512];
+      std::snprintf(replay, sizeof replay,
+                    "deckland-sim --seed %llu --hs %.17g --drift %.17g --drift-dir %.17g --transit %.17g --wind %.17g "
+                    "--wind-dir %.17g --gust %.17g --latency %.17g --controller %s --faults %s --oracle %s%s",
+                    static_cast<unsigned long long>(r.seed), c.hs, c.drift, c.drift_dir_deg, c.transit, r.wind,
+                    r.wind_dir / kDeg, r.gust, c.latency, examples::to_string(c.controller), faults_arg.c_str(),
+                    oracle_arg.c_str(), accel_predictor ? " --accel-predictor" : "");
       std::fprintf(f,
                    "%s{\"cell\":%zu,\"seed\":%llu,\"wind_mps\":%s,\"outcome\":\"%s\",\"offset_m\":%s,\"pad_x_m\":%s,"
-                   "\"pad_y_m\":%s,\"rel_vz_mps\":%s,\"time_to_land_s\":%s,\"retries\":%d}",
+                   "\"pad_y_m\":%s,\"rel_vz_mps\":%s,\"time_to_land_s\":%s,\"retries\":%d,\"replay\":\"%s\"}",
                    i ? "," : "", r.cell, static_cast<unsigned long long>(r.seed), num(r.wind, 2).c_str(),
                    sim::to_string(fr.outcome), num(fr.touchdown.offset_m, 4).c_str(),
                    fr.touchdown.happened ? num(fr.touchdown.gear_platform_m.x(), 4).c_str() : "null",
                    fr.touchdown.happened ? num(fr.touchdown.gear_platform_m.y(), 4).c_str() : "null",
-                   num(fr.touchdown.rel_vz_mps, 4).c_str(), num(fr.time_to_land_s, 2).c_str(), fr.retries);
+                   num(fr.touchdown.rel_vz_mps, 4).c_str(), num(fr.time_to_land_s, 2).c_str(), fr.retries, replay);
     }
     std::fprintf(f, "]}\n");
   };

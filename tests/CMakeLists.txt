@@ -107,6 +107,12 @@ if(TARGET deckland-sim)
   set_tests_properties(deckland_sim_same_seed_same_csv deckland_sim_bad_flag_exits_2 deckland_sim_default_landing_with_plot
     deckland_sim_bad_oracle_exits_2 deckland_sim_accel_predictor PROPERTIES LABELS "example")
 endif()
+if(TARGET deckland-campaign)
+  # one landing, its JSON: every run carries the deckland-sim command that flies it again
+  add_test(NAME deckland_campaign_json_replay COMMAND deckland-campaign --runs 1 --jobs 1 --quiet --json -)
+  set_tests_properties(deckland_campaign_json_replay PROPERTIES
+    PASS_REGULAR_EXPRESSION "\"replay\":\"deckland-sim --seed 1 --hs 0.875 --drift 0.2" LABELS "example")
+endif()
 if(TARGET deckland-deck-prediction)
   add_test(NAME deckland_deck_prediction_sway COMMAND deckland-deck-prediction --sway --seeds 1 --minutes 2)
   set_tests_properties(deckland_deck_prediction_sway PROPERTIES PASS_REGULAR_EXPRESSION "\n4 +[0-9.]+ [|]" LABELS "example")
