@@ -11,6 +11,7 @@
 #include <cstddef>
 
 #include "flop_model.hpp"
+#include "deckland/estimation/deck_accel_predictor.hpp"
 #include "deckland/estimation/deck_predictor.hpp"
 #include "deckland/estimation/heave_filter.hpp"
 #include "deckland/fsm/landing_fsm.hpp"
@@ -69,26 +70,34 @@ void BM_HeaveFilter_PredictUpdate(benchmark::State& state) {
 }
 BENCHMARK(BM_HeaveFilter_PredictUpdate);
 
-void BM_DeckPredictor_Push(benchmark::State& state) {
-  deckland::DeckPredictor<double> dp;
+// A deck predictor's push at 30 Hz after a 30-s warm-up (fitted and healthy); returns the grid
+// samples per push for a grid of grid_period_s.
+template <class Predictor>
+double time_pushes(benchmark::State& state, Predictor& dp, double grid_period_s) {
   const RangeStream& s = stream();
   double t = 0.0;
   std::size_t k = 0;
-  for (int i = 0; i < 900; ++i) {  // 30 s warm-up: fitted and healthy
+  for (int i = 0; i < 900; ++i) {
     t += kRangeDt;
     static_cast<void>(dp.push(t, s.deck_z_m[k]));
     k = (k + 1) % kRangeSamples;
   }
-  double t_first = t;
+  const double t_first = t;
   for (auto _ : state) {
     t += kRangeDt;
     benchmark::DoNotOptimize(dp.push(t, s.deck_z_m[k]));
     k = (k + 1) % kRangeSamples;
   }
-  // grid samples per push: 10 Hz grid / 30 Hz input
-  const double per_push = (t - t_first) / 0.1 / static_cast<double>(state.iterations());
+  const double per_push = (t - t_first) / grid_period_s / static_cast<double>(state.iterations());
   state.counters["grid_per_push"] = per_push;
   state.counters["healthy"] = dp.healthy() ? 1.0 : 0.0;
+  return per_push;
+}
+
+void BM_DeckPredictor_Push(benchmark::State& state) {
+  deckland::DeckPredictor<double> dp;
+  // grid samples per push: 10 Hz grid / 30 Hz input
+  const double per_push = time_pushes(state, dp, 0.1);
   state.counters["flops"] = per_push * bench::kFlopsDeckGridSample;
 }
 BENCHMARK(BM_DeckPredictor_Push);
@@ -113,6 +122,32 @@ void BM_DeckPredictor_Predict1500ms(benchmark::State& state) {
   state.counters["flops"] = bench::deck_predict_flops(15);
 }
 BENCHMARK(BM_DeckPredictor_Predict1500ms);
+
+// DeckAccelPredictor<double, 36, 12>::push at 30 Hz: one 15 Hz grid sample every 2 pushes, each a
+// rank-one update of the 35x35 normal matrix and 12 right-hand sides, and one 35x35 LDLT solve.
+void BM_DeckAccelPredictor_Push(benchmark::State& state) {
+  deckland::DeckAccelPredictor<double> dp;
+  static_cast<void>(time_pushes(state, dp, dp.horizon_s() / (3 + 12)));  // the 15 Hz grid
+}
+BENCHMARK(BM_DeckAccelPredictor_Push);
+
+void BM_DeckAccelPredictor_Predict(benchmark::State& state) {
+  deckland::DeckAccelPredictor<double> dp;
+  const RangeStream& s = stream();
+  double t = 0.0;
+  for (std::size_t i = 0; i < 900; ++i) {
+    t += kRangeDt;
+    static_cast<void>(dp.push(t, s.deck_z_m[i % kRangeSamples]));
+  }
+  double a = 0.0, ahead = 0.3;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(ahead);
+    benchmark::DoNotOptimize(dp.predict(t + ahead, a));
+    benchmark::DoNotOptimize(a);
+  }
+  state.counters["healthy"] = dp.healthy() ? 1.0 : 0.0;
+}
+BENCHMARK(BM_DeckAccelPredictor_Predict);
 
 // One step of the landing machine in Tracking where no guard holds (every row
 // leaving Tracking is evaluated, the machine stays): the longest step.
