@@ -101,17 +101,20 @@ if(TARGET deckland-sim)
     COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:deckland-sim>;--oracle;always" -DCODE=2 -DTEXT=--oracle
       -P ${CMAKE_CURRENT_SOURCE_DIR}/examples/expect_exit.cmake)
   # the deck acceleration predictor switched on: named in the JSON, and the paper's run still lands
-  add_test(NAME deckland_sim_accel_predictor COMMAND deckland-sim --accel-predictor --json)
-  set_tests_properties(deckland_sim_accel_predictor PROPERTIES
-    PASS_REGULAR_EXPRESSION "\"outcome\":\"landed\".*\"accel_predictor\":true")
+  add_test(NAME deckland_sim_accel_predictor
+    COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:deckland-sim>;--accel-predictor;--json"
+      "-DPATTERN=\"outcome\":\"landed\".*\"accel_predictor\":true"
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/examples/expect_stdout.cmake)
   set_tests_properties(deckland_sim_same_seed_same_csv deckland_sim_bad_flag_exits_2 deckland_sim_default_landing_with_plot
     deckland_sim_bad_oracle_exits_2 deckland_sim_accel_predictor PROPERTIES LABELS "example")
 endif()
 if(TARGET deckland-campaign)
   # one landing, its JSON: every run carries the deckland-sim command that flies it again
-  add_test(NAME deckland_campaign_json_replay COMMAND deckland-campaign --runs 1 --jobs 1 --quiet --json -)
-  set_tests_properties(deckland_campaign_json_replay PROPERTIES
-    PASS_REGULAR_EXPRESSION "\"replay\":\"deckland-sim --seed 1 --hs 0.875 --drift 0.2" LABELS "example")
+  add_test(NAME deckland_campaign_json_replay
+    COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:deckland-campaign>;--runs;1;--jobs;1;--quiet;--json;-"
+      "-DPATTERN=\"replay\":\"deckland-sim --seed 1 --hs 0.875 --drift 0.2"
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/examples/expect_stdout.cmake)
+  set_tests_properties(deckland_campaign_json_replay PROPERTIES LABELS "example")
 endif()
 if(TARGET deckland-deck-prediction)
   add_test(NAME deckland_deck_prediction_sway COMMAND deckland-deck-prediction --sway --seeds 1 --minutes 2)
