@@ -714,8 +714,9 @@ class LandingController {
   void feed_deck_predictor(const State& at) noexcept {
     const Mat3<Scalar> R = at.world_q_body.toRotationMatrix();
     const Scalar z_sensor = at.p_world_m.z() + (R * p_.body_t_range_sensor).z();
-    static_cast<void>(deck_.push(heave_.time(), z_sensor + heave_.d_m()));
-    if (p_.deck_accel_prediction) static_cast<void>(deck_acc_.push(heave_.time(), z_sensor + heave_.d_m()));
+    const Scalar z_deck = z_sensor + heave_.d_m();
+    static_cast<void>(deck_.push(heave_.time(), z_deck));
+    if (p_.deck_accel_prediction) static_cast<void>(deck_acc_.push(heave_.time(), z_deck));
   }
 
   // ------------------------------------------------------------ estimates

@@ -73,6 +73,12 @@ TEST(UniformGrid, RefusedStampsChangeNothingAndCallNothing) {
   EXPECT_EQ(ug_push(g, log, std::numeric_limits<double>::infinity(), 1.0), Status::TimeNonFinite);
   EXPECT_EQ(ug_push(g, log, 4.0, 1.0), Status::TimeOutOfOrder);
   EXPECT_EQ(ug_push(g, log, 5.0, 1.0), Status::TimeRepeated);
+  EXPECT_EQ(ug_push(g, log, 6.0, std::numeric_limits<double>::quiet_NaN()), Status::NonFinite);
+  UniformGrid bounded(0.1, 1.0, 100.0);
+  UgLog blog;
+  EXPECT_EQ(ug_push(bounded, blog, 1.0, -100.5), Status::OutOfRange);
+  EXPECT_EQ(blog.starts, 0);
+  EXPECT_EQ(ug_push(bounded, blog, 1.0, -100.0), Status::Ok);
   EXPECT_EQ(log.t.size(), n);
   EXPECT_EQ(log.starts, 1);
   EXPECT_DOUBLE_EQ(g.last_input_s(), 5.0);

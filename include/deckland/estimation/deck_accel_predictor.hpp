@@ -131,7 +131,7 @@ class DeckAccelPredictor {
   explicit DeckAccelPredictor(const Params& p = {}) noexcept
       : p_(p.validate() == nullptr ? p : Params{}),
         config_ok_(p.validate() == nullptr),
-        grid_(p_.sample_period_s, p_.max_gap_s) {
+        grid_(p_.sample_period_s, p_.max_gap_s, double(kMaxAbsZ_m)) {
     reset();
   }
 
@@ -154,9 +154,6 @@ class DeckAccelPredictor {
   /// (accepted; the history restarted, the fit kept) or Ok (UniformGrid::push).
   [[nodiscard]] Status push(TimeS t, Scalar z_m) noexcept {
     if (!config_ok_) return Status::InvalidParams;
-    if (!std::isfinite(t)) return Status::TimeNonFinite;
-    if (!std::isfinite(z_m)) return Status::NonFinite;
-    if (!(std::abs(z_m) <= kMaxAbsZ_m)) return Status::OutOfRange;
     return grid_.push(
         t, z_m, [this](Scalar) { restart_history(); }, [this](Scalar z) { add_grid_sample(z); });
   }

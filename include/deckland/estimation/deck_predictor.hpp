@@ -80,7 +80,7 @@ class DeckPredictor {
   explicit DeckPredictor(const Params& p = {}) noexcept
       : p_(p.validate() == nullptr ? p : Params{}),
         config_ok_(p.validate() == nullptr),
-        grid_(p_.sample_period_s, p_.max_gap_s) {
+        grid_(p_.sample_period_s, p_.max_gap_s, double(kMaxAbsZ_m)) {
     reset();
   }
 
@@ -113,11 +113,9 @@ class DeckPredictor {
   /// on the input (TimeGap).
   [[nodiscard]] Status push(TimeS t, Scalar z_m) noexcept {
     if (!config_ok_) return Status::InvalidParams;
-    if (!std::isfinite(t)) return Status::TimeNonFinite;
-    if (!std::isfinite(z_m)) return Status::NonFinite;
-    // A deck more than kMaxAbsZ_m from the NED origin is no deck: its squares would overflow the
-    // RLS and the error statistics (found by tests/fuzz). Nothing changed.
-    if (!(std::abs(z_m) <= kMaxAbsZ_m)) return Status::OutOfRange;
+    // the grid refuses a non-finite stamp or z, and a deck more than kMaxAbsZ_m from the NED origin,
+    // which is no deck: its squares would overflow the RLS and the error statistics (found by
+    // tests/fuzz). Nothing changed.
     return grid_.push(
         t, z_m,
         [this](Scalar z) {

@@ -23,21 +23,26 @@ namespace deckland {
 
 class UniformGrid {
  public:
-  /// period_s > 0 and max_gap_s > period_s, both finite (the owners' Params validate them).
-  UniformGrid(double period_s, double max_gap_s) noexcept : period_s_(period_s), max_gap_s_(max_gap_s) {}
+  /// period_s > 0 and max_gap_s > period_s, both finite (the owners' Params validate them); an input
+  /// z with |z| > max_abs_value is refused (OutOfRange).
+  UniformGrid(double period_s, double max_gap_s,
+              double max_abs_value = std::numeric_limits<double>::infinity()) noexcept
+      : period_s_(period_s), max_gap_s_(max_gap_s), max_abs_value_(max_abs_value) {}
 
   /// Forgets the stamps: the next push starts a history.
   void reset() noexcept { t_last_in_ = std::numeric_limits<double>::quiet_NaN(); }
 
-  /// One input z at t (the caller has checked that z is finite). on_start(z) is called when a new
-  /// history starts on this input (then on_sample(z) for its first grid point, at t); on_sample(z_g)
-  /// for every grid point, with newest_s() already its time. Returns TimeNonFinite, TimeOutOfOrder,
-  /// TimeRepeated, InvalidArgument (a stamp so large that the grid cannot advance at it: t +
-  /// period_s == t in double) — nothing changed, nothing called — or TimeGap (a history restarted
-  /// after a gap or a stall) or Ok.
+  /// One input z at t. on_start(z) is called when a new history starts on this input (then
+  /// on_sample(z) for its first grid point, at t); on_sample(z_g) for every grid point, with
+  /// newest_s() already its time. Returns, in this order of checks, TimeNonFinite, NonFinite (z),
+  /// OutOfRange (|z| > max_abs_value), TimeOutOfOrder, TimeRepeated, InvalidArgument (a stamp so
+  /// large that the grid cannot advance at it: t + period_s == t in double) — nothing changed,
+  /// nothing called — or TimeGap (a history restarted after a gap or a stall) or Ok.
   template <typename Scalar, typename OnStart, typename OnSample>
   [[nodiscard]] Status push(TimeS t, Scalar z, OnStart&& on_start, OnSample&& on_sample) noexcept {
     if (!std::isfinite(t)) return Status::TimeNonFinite;
+    if (!std::isfinite(z)) return Status::NonFinite;
+    if (!(std::abs(double(z)) <= max_abs_value_)) return Status::OutOfRange;
     const Status order = check_stamp_order(t, t_last_in_);
     if (order != Status::Ok) return order;
     Status result = Status::Ok;
@@ -89,6 +94,7 @@ class UniformGrid {
 
   double period_s_;
   double max_gap_s_;
+  double max_abs_value_;
   double t_first_ = 0.0;
   double t_newest_ = 0.0;
   double t_next_ = 0.0;  ///< time of the next grid point, grid_time(n_grid_)
