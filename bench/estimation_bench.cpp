@@ -44,7 +44,10 @@ const RangeStream& stream() {
 }
 
 void BM_HeaveFilter_PredictUpdate(benchmark::State& state) {
-  deckland::HeaveFilter<double> kf;
+  deckland::HeaveFilterParams<double> params;
+  const bool second_order = state.range(0) != 0;
+  if (second_order) params.deck_accel_model = deckland::DeckAccelModel::SecondOrder;
+  deckland::HeaveFilter<double> kf(params);
   const RangeStream& s = stream();
   double t = 0.0;
   std::size_t k = 0;
@@ -66,9 +69,11 @@ void BM_HeaveFilter_PredictUpdate(benchmark::State& state) {
     k = (k + 1) % kRangeSamples;
   }
   state.counters["accepted"] = static_cast<double>(accepted) / calls;
-  state.counters["flops"] = bench::kFlopsHeavePredict + bench::kFlopsHeaveUpdate;
+  state.counters["flops"] =
+      (second_order ? bench::kFlopsHeavePredictSecondOrder : bench::kFlopsHeavePredict) + bench::kFlopsHeaveUpdate;
 }
-BENCHMARK(BM_HeaveFilter_PredictUpdate);
+// 0: the Singer model (the default); 1: DeckAccelModel::SecondOrder (an 8x8 matrix exponential per step)
+BENCHMARK(BM_HeaveFilter_PredictUpdate)->Arg(0)->Arg(1);
 
 // A deck predictor's push at 30 Hz after a 30-s warm-up (fitted and healthy); returns the grid
 // samples per push for a grid of grid_period_s.

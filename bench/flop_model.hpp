@@ -234,16 +234,23 @@ inline constexpr double kFlopsRegularisedInverse = 8 + kFlopsLdlt6 + 6 * kFlopsL
 }
 
 // ------------------------------------------------------------ estimation
-/// HeaveFilter::predict over one step (dt < 0.25 s, so one sub-step) with a known acceleration:
-/// beta, q_a (4); Phi(h) e_a by the series branch (phi1, phi2: 18) and exp (+20): 45; F and the
-/// input (5); closed-form Q of the vehicle noise (10); 3 Gauss-Legendre nodes and weights (15);
-/// per node the response (45), weight (1), g g^T scaled and added (27); x = F x + b (18);
-/// P = F P F^T + Q (99); symmetrise (18); the trapezoidal input (2).
-inline constexpr double kFlopsHeavePredict = 4 + 45 + 5 + 10 + 15 + 3 * (45 + 1 + 27) + 18 + 99 + 18 + 2;
+/// HeaveFilter::predict over one step (dt < 0.25 s, so one sub-step) with a known acceleration, the
+/// Singer model (4 states, the fourth identically 0: the matrices are 4x4): beta, q_a (4); Phi(h) e_a by
+/// the series branch (phi1, phi2: 18) and exp (+20): 45; F and the input (5); closed-form Q of the
+/// vehicle noise (10); 3 Gauss-Legendre nodes and weights (15); per node the response (45), weight
+/// (1), g g^T scaled and added (48); x = F x + b (32); P = F P F^T + Q (240); symmetrise (32); the
+/// trapezoidal input (2).
+inline constexpr double kFlopsHeavePredict = 4 + 45 + 5 + 10 + 15 + 3 * (45 + 1 + 48) + 32 + 240 + 32 + 2;
+/// The same with DeckAccelModel::SecondOrder, at 30 Hz: A, Qc (12); the 8x8 Van Loan block (64 + 64);
+/// its 1-norm (64 + 8); at h = 1/30 s one halving (65); 12 Horner terms, each an 8x8 product (960), the
+/// scaling (64) and the identity (8): 12 * 1032; one squaring (960); Q = F G (224) and its symmetrise
+/// (32); then x = F x + b, P = F P F^T + Q, symmetrise and the input as above (306).
+inline constexpr double kFlopsHeavePredictSecondOrder =
+    12 + 128 + 72 + 65 + 12 * 1032 + 960 + 224 + 32 + 32 + 240 + 32 + 2;
 /// HeaveFilter::update_range at the stamp of the last predict (no propagation): cos(tilt) (20),
-/// sd (3 + 1), range * c, sd^2 (2); S, y, NIS (4); K (3 div); x += K y (6); A = I - K e^T (3);
-/// Joseph form A P A^T (90) + K R K^T (21); symmetrise (18).
-inline constexpr double kFlopsHeaveUpdate = 20 + 4 + 2 + 4 + 3 + 6 + 3 + 90 + 21 + 18;
+/// sd (3 + 1), range * c, sd^2 (2); S, y, NIS (4); K (4 div); x += K y (8); A = I - K e^T (4);
+/// Joseph form A P A^T (224) + K R K^T (36); symmetrise (32).
+inline constexpr double kFlopsHeaveUpdate = 20 + 4 + 2 + 4 + 4 + 8 + 4 + 224 + 36 + 32;
 /// DeckPredictor (Order 24) per new grid sample: interpolation (6), mean and variance (7); RLS:
 /// P phi (24 x 24 MAC = 1152), phi^T P phi (48), gain (24 div), prediction error (48), coefficients
 /// (48), P's rank-1 update on its upper triangle (300 x 3; no symmetrising pass), trace (23);

@@ -296,6 +296,11 @@ TEST(HeaveFilter, InvalidParamsAreNamedAndRefused) {
       {[](HeaveFilterParams<double>& q) { q.range_max_m = 0.5; }, "range_max_m"},
       {[](HeaveFilterParams<double>& q) { q.range_max_tilt_rad = 2.0; }, "range_max_tilt_rad"},
       {[](HeaveFilterParams<double>& q) { q.range_tilt_model = static_cast<RangeTiltModel>(7); }, "range_tilt_model"},
+      {[](HeaveFilterParams<double>& q) { q.deck_accel_model = static_cast<DeckAccelModel>(9); }, "deck_accel_model"},
+      {[](HeaveFilterParams<double>& q) { q.deck_accel_freq_hz = 0.0; }, "deck_accel_freq_hz"},
+      {[](HeaveFilterParams<double>& q) { q.deck_accel_freq_hz = 11.0; }, "deck_accel_freq_hz"},
+      {[](HeaveFilterParams<double>& q) { q.deck_accel_damping = 0.01; }, "deck_accel_damping"},
+      {[](HeaveFilterParams<double>& q) { q.deck_accel_damping = nan_d(); }, "deck_accel_damping"},
       {[](HeaveFilterParams<double>& q) { q.gate_nis = -1.0; }, "gate_nis"},
       {[](HeaveFilterParams<double>& q) { q.reinit_after_rejections = 0; }, "reinit_after_rejections"},
       {[](HeaveFilterParams<double>& q) { q.reinit_consistency_m = 0.0; }, "reinit_consistency_m"},
@@ -620,8 +625,12 @@ TYPED_TEST(HeaveFilterTyped, HealthFlag) {
 
 TYPED_TEST(HeaveFilterTyped, CovarianceStaysSymmetricPositiveDefinite) {
   using Scalar = TypeParam;
+  for (const DeckAccelModel model : {DeckAccelModel::Singer, DeckAccelModel::SecondOrder}) {
+  SCOPED_TRACE(model == DeckAccelModel::Singer ? "Singer" : "SecondOrder");
   sim::Rng rng(11);
-  HeaveFilter<Scalar> f;
+  HeaveFilterParams<Scalar> params;
+  params.deck_accel_model = model;
+  HeaveFilter<Scalar> f(params);
   double t = 0.0;
   for (int k = 0; k < 20000; ++k) {
     t += rng.uniform(0.005, 0.05);
@@ -636,12 +645,20 @@ TYPED_TEST(HeaveFilterTyped, CovarianceStaysSymmetricPositiveDefinite) {
     if (k % 997 == 0 && f.initialized()) {
       const auto& P = f.covariance();
       ASSERT_EQ(P, P.transpose()) << "exactly symmetric";
-      Eigen::LLT<Mat3<Scalar>> llt(P);
-      ASSERT_EQ(llt.info(), Eigen::Success) << P;
       ASSERT_TRUE(f.state().allFinite());
+      if (model == DeckAccelModel::Singer) {
+        // the Singer model's fourth state (the acceleration's rate) is identically 0: its row and column too
+        ASSERT_TRUE(P.row(3).isZero() && P.col(3).isZero() && f.state()(3) == Scalar(0)) << P;
+        Eigen::LLT<Mat3<Scalar>> llt(P.template topLeftCorner<3, 3>());
+        ASSERT_EQ(llt.info(), Eigen::Success) << P;
+      } else {
+        Eigen::LLT<typename HeaveFilter<Scalar>::Covariance> llt(P);
+        ASSERT_EQ(llt.info(), Eigen::Success) << P;
+      }
     }
   }
   EXPECT_TRUE(f.initialized());
+  }
 }
 
 TYPED_TEST(HeaveFilterTyped, GarbageInputsNeverProduceANonFiniteEstimate) {
@@ -695,6 +712,20 @@ TYPED_TEST(HeaveFilterTyped, NoAllocationInPredictAndUpdate) {
   EXPECT_TRUE(accepted(s));
 }
 
+// The exact discretisation of x' = A x + w (white w of PSD GQG) over dt, by Van Loan's matrix exponential
+// (Eigen's, independent of the filter's own expm()).
+template <int N>
+void van_loan(const Eigen::Matrix<double, N, N>& A, const Eigen::Matrix<double, N, N>& GQG, double dt,
+              Eigen::Matrix<double, N, N>& F, Eigen::Matrix<double, N, N>& Q) {
+  Eigen::Matrix<double, 2 * N, 2 * N> M = Eigen::Matrix<double, 2 * N, 2 * N>::Zero();
+  M.template topLeftCorner<N, N>() = -A;
+  M.template topRightCorner<N, N>() = GQG;
+  M.template bottomRightCorner<N, N>() = A.transpose();
+  const Eigen::Matrix<double, 2 * N, 2 * N> E = (M * dt).exp();
+  F = E.template bottomRightCorner<N, N>().transpose();
+  Q = F * E.template topRightCorner<N, N>();
+}
+
 TEST(HeaveFilter, PredictionMatchesTheMatrixExponential) {
   // GIVEN a filter initialised on one reading, WHEN it predicts dt ahead with a known acceleration u,
   // THEN x and P equal the exact discretisation (Van Loan's matrix exponential) of the model.
@@ -707,22 +738,107 @@ TEST(HeaveFilter, PredictionMatchesTheMatrixExponential) {
   for (const double dt : {0.001, 1.0 / 30.0, 0.2, 0.9}) {
     HeaveFilter<double> f;
     ASSERT_EQ(f.update_range(10.0, 0.6, 0.0), Status::Ok);
-    const Eigen::Vector3d x0 = f.state();
-    const Eigen::Matrix3d P0 = f.covariance();
+    const Eigen::Vector3d x0 = f.state().head<3>();
+    const Eigen::Matrix3d P0 = f.covariance().topLeftCorner<3, 3>();
     const double u = 0.7;
     ASSERT_EQ(f.predict(10.0 + dt, u), Status::Ok);
-    Eigen::Matrix<double, 6, 6> M = Eigen::Matrix<double, 6, 6>::Zero();
-    M.topLeftCorner<3, 3>() = -A;
-    M.topRightCorner<3, 3>() = GQG;
-    M.bottomRightCorner<3, 3>() = A.transpose();
-    const Eigen::Matrix<double, 6, 6> E = (M * dt).exp();
-    const Eigen::Matrix3d F = E.bottomRightCorner<3, 3>().transpose();
-    const Eigen::Matrix3d Q = F * E.topRightCorner<3, 3>();
+    Eigen::Matrix3d F, Q;
+    van_loan(A, GQG, dt, F, Q);
     const Eigen::Vector3d b(-0.5 * dt * dt * u, dt * u, 0.0);
-    EXPECT_TRUE(test::matrices_near(f.state(), F * x0 + b, 1e-12)) << "dt " << dt;
+    EXPECT_TRUE(test::matrices_near(Eigen::Vector3d(f.state().head<3>()), F * x0 + b, 1e-12)) << "dt " << dt;
     const Eigen::Matrix3d P_ref = F * P0 * F.transpose() + Q;
-    EXPECT_TRUE(test::matrices_near(f.covariance(), P_ref, 1e-9 * P_ref.norm())) << "dt " << dt;
+    EXPECT_TRUE(test::matrices_near(Eigen::Matrix3d(f.covariance().topLeftCorner<3, 3>()), P_ref, 1e-9 * P_ref.norm()))
+        << "dt " << dt;
+    EXPECT_EQ(f.state()(3), 0.0);
+    EXPECT_TRUE(f.covariance().row(3).isZero() && f.covariance().col(3).isZero());
   }
+}
+
+TEST(HeaveFilter, SecondOrderPredictionMatchesTheMatrixExponential) {
+  // GIVEN the second-order deck acceleration model, initialised on one reading and nudged off zero
+  // WHEN it predicts over dt with a vehicle acceleration u
+  // THEN x and P equal the exact discretisation of the 4-state model (Eigen's matrix exponential).
+  HeaveFilterParams<double> p;
+  p.deck_accel_model = DeckAccelModel::SecondOrder;
+  const double w0 = 2.0 * kPi<double> * p.deck_accel_freq_hz, zeta = p.deck_accel_damping;
+  Eigen::Matrix4d A = Eigen::Matrix4d::Zero();
+  A(0, 1) = -1;
+  A(1, 2) = -1;
+  A(2, 3) = 1;
+  A(3, 2) = -w0 * w0;
+  A(3, 3) = -2.0 * zeta * w0;
+  const Eigen::Matrix4d GQG =
+      Eigen::Vector4d(0.0, p.accel_noise_psd, 0.0, 4.0 * zeta * w0 * w0 * w0 * p.deck_accel_sd_mps2 * p.deck_accel_sd_mps2)
+          .asDiagonal();
+  for (const double dt : {0.001, 1.0 / 30.0, 0.2, 0.9}) {
+    HeaveFilter<double> f(p);
+    ASSERT_EQ(f.update_range(10.0, 0.6, 0.0), Status::Ok);
+    // some velocity, acceleration and rate in the state (no vehicle acceleration held: u below is the input alone)
+    ASSERT_EQ(f.predict(10.1, std::numeric_limits<double>::quiet_NaN()), Status::Ok);
+    ASSERT_EQ(f.update_range(10.1, 0.58, 0.0), Status::Ok);
+    const Eigen::Vector4d x0 = f.state();
+    const Eigen::Matrix4d P0 = f.covariance();
+    EXPECT_GT(P0(3, 3), 0.0);
+    const double u = 0.7;
+    ASSERT_EQ(f.predict(10.1 + dt, u), Status::Ok);
+    Eigen::Matrix4d F, Q;
+    van_loan(A, GQG, dt, F, Q);
+    const Eigen::Vector4d b(-0.5 * dt * dt * u, dt * u, 0.0, 0.0);  // u drives v_rel alone
+    EXPECT_TRUE(test::matrices_near(Eigen::Vector4d(f.state()), F * x0 + b, 1e-12)) << "dt " << dt;
+    const Eigen::Matrix4d P_ref = F * P0 * F.transpose() + Q;
+    EXPECT_TRUE(test::matrices_near(Eigen::Matrix4d(f.covariance()), P_ref, 1e-9 * P_ref.norm())) << "dt " << dt;
+  }
+}
+
+TEST(HeaveFilter, SecondOrderModelFollowsABandLimitedDeckAccelerationBetter) {
+  // GIVEN a deck whose acceleration is band-limited (five waves of 0.15-0.8 Hz, 0.89 m/s^2 sd: the
+  // simulated catamaran's at sea state 3), read at 30 Hz with 1 cm noise by a sensor held still above it
+  // WHEN the Singer filter (the controller's tuning: 1 m/s^2, 0.3 s) and the second-order one (the same
+  // sd, the default 0.6 Hz and 0.4) run on the same readings
+  // THEN the second-order model's acceleration and velocity errors are the smaller: by at least 10 %
+  // and 5 % (measured: 0.61 -> 0.48 m/s^2, 0.083 -> 0.071 m/s).
+  const double f_hz[5] = {0.15, 0.25, 0.4, 0.55, 0.8}, amp_m[5] = {0.24, 0.20, 0.10, 0.06, 0.024};
+  const double ph[5] = {0.3, 1.9, 4.0, 2.2, 5.1};
+  const auto deck = [&](double t, double& z, double& v, double& a) {
+    z = v = a = 0.0;
+    for (int i = 0; i < 5; ++i) {
+      const double w = 2.0 * kPi<double> * f_hz[i];
+      z += amp_m[i] * std::sin(w * t + ph[i]);
+      v += amp_m[i] * w * std::cos(w * t + ph[i]);
+      a -= amp_m[i] * w * w * std::sin(w * t + ph[i]);
+    }
+  };
+  HeaveFilterParams<double> singer;  // the controller's tuning (LandingParams::default_heave)
+  singer.deck_accel_sd_mps2 = 1.0;
+  singer.deck_accel_tau_s = 0.3;
+  HeaveFilterParams<double> second = singer;
+  second.deck_accel_model = DeckAccelModel::SecondOrder;
+  HeaveFilter<double> fs(singer), f2(second);
+  sim::Rng rng(7);
+  double sa_s = 0, sa_2 = 0, sv_s = 0, sv_2 = 0, sa_true = 0;
+  int n = 0;
+  for (int k = 0; k < 30 * 300; ++k) {
+    const double t = k / 30.0;
+    double z, v, a;
+    deck(t, z, v, a);
+    const double reading = 0.8 + z + 0.01 * rng.normal();  // NED: the deck down at 0.8 m
+    ASSERT_TRUE(accepted(fs.update_range(t, reading, 0.0)) || k == 0);
+    ASSERT_TRUE(accepted(f2.update_range(t, reading, 0.0)) || k == 0);
+    if (t < 30.0) continue;
+    // the sensor is still: v_rel = -v_deck, and the acceleration state is the deck's
+    sv_s += std::pow(fs.v_rel_z_mps() + v, 2);
+    sv_2 += std::pow(f2.v_rel_z_mps() + v, 2);
+    sa_s += std::pow(fs.a_deck_z_mps2() - a, 2);
+    sa_2 += std::pow(f2.a_deck_z_mps2() - a, 2);
+    sa_true += a * a;
+    ++n;
+  }
+  const double ea_s = std::sqrt(sa_s / n), ea_2 = std::sqrt(sa_2 / n), ev_s = std::sqrt(sv_s / n), ev_2 = std::sqrt(sv_2 / n);
+  std::printf("  deck accel sd %.3f m/s^2; accel rms error Singer %.3f, second-order %.3f; velocity %.4f, %.4f m/s\n",
+              std::sqrt(sa_true / n), ea_s, ea_2, ev_s, ev_2);
+  EXPECT_LT(ea_2, 0.9 * ea_s);
+  EXPECT_LT(ev_2, 0.95 * ev_s);
+  EXPECT_LT(ea_2, 0.6 * std::sqrt(sa_true / n));  // and it is an estimate, not noise
 }
 
 TEST(HeaveFilter, TiltCorrectionFollowsTheSensorModel) {

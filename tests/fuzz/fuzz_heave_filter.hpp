@@ -13,7 +13,10 @@
 //                     with fresh range; 3 decoded: 8 tagged numbers (gate_nis,
 //                     reinit_after_rejections, max_gap_s, deck_accel_tau_s,
 //                     deck_accel_sd_mps2, range_sd_m, init_v_rel_sd_mps,
-//                     accel_timeout_s) — possibly invalid (then InvalidParams)
+//                     accel_timeout_s) — possibly invalid (then InvalidParams);
+//                     the reinit byte's top bit selects the second-order deck
+//                     acceleration model and 2 more numbers (deck_accel_freq_hz,
+//                     deck_accel_damping). Variant 2 is second-order too
 //   u8 deck variant   % 4: 0 defaults; 1 fast (0.05 s grid, 0.5 s gap, 2 s
 //                     warm-up); 2 slow (1 s grid, 30 s gap); 3 decoded: 3 tagged
 //                     numbers (sample_period_s, max_gap_s, forgetting)
@@ -85,17 +88,25 @@ inline constexpr int kHeaveOpCount = 12;
     case 2:
       p.range_tilt_model = RangeTiltModel::NearestEcho;
       p.vision_when_range_fresh = true;
+      p.deck_accel_model = DeckAccelModel::SecondOrder;
       break;
-    default:
+    default: {
       p.gate_nis = read_num(r, 0.25);
-      p.reinit_after_rejections = static_cast<int>(r.u8() % 12) - 1;
+      const std::uint8_t b = r.u8();
+      p.reinit_after_rejections = static_cast<int>((b & 0x7f) % 12) - 1;
       p.max_gap_s = read_num(r, 0.02);
       p.deck_accel_tau_s = read_num(r, 0.02);
       p.deck_accel_sd_mps2 = read_num(r, 0.01);
       p.range_sd_m = read_num(r, 0.0005);
       p.init_v_rel_sd_mps = read_num(r, 0.01);
       p.accel_timeout_s = read_num(r, 0.002);
+      if (b & 0x80) {  // the second-order deck acceleration model, with two more numbers
+        p.deck_accel_model = DeckAccelModel::SecondOrder;
+        p.deck_accel_freq_hz = read_num(r, 0.01);
+        p.deck_accel_damping = read_num(r, 0.01);
+      }
       break;
+    }
   }
   return p;
 }
@@ -128,9 +139,9 @@ inline void check_heave(const HeaveFilter<double>& f, Status s) noexcept {
   if (!f.initialized()) return;
   FUZZ_CHECK(f.state().allFinite());
   FUZZ_CHECK(f.covariance().allFinite());
-  const Mat3<double>& P = f.covariance();
+  const HeaveFilter<double>::Covariance& P = f.covariance();
   FUZZ_CHECK(P == P.transpose());  // documented: exactly symmetric
-  for (int i = 0; i < 3; ++i) FUZZ_CHECK(P(i, i) >= 0.0);
+  for (int i = 0; i < 4; ++i) FUZZ_CHECK(P(i, i) >= 0.0);
   FUZZ_CHECK(std::isfinite(f.time()));
   FUZZ_CHECK(std::isfinite(f.sd_d_m()) && std::isfinite(f.sd_v_rel_z_mps()));
 }
@@ -195,9 +206,11 @@ inline void trace_pad(const PadTracker<double>& p) noexcept {
 /// Traces decoded heave-filter parameters (FUZZ_TRACE builds only).
 inline void trace_heave_params(std::uint8_t variant, const HeaveFilterParams<double>& hp) noexcept {
   FUZZ_TRACE("heave params variant %d: gate_nis %.17g reinit_after_rejections %d max_gap_s %.17g deck_accel_tau_s "
-             "%.17g deck_accel_sd_mps2 %.17g range_sd_m %.17g init_v_rel_sd_mps %.17g accel_timeout_s %.17g -> %s\n",
+             "%.17g deck_accel_sd_mps2 %.17g range_sd_m %.17g init_v_rel_sd_mps %.17g accel_timeout_s %.17g "
+             "model %d freq %.17g damping %.17g -> %s\n",
              variant % 4, hp.gate_nis, hp.reinit_after_rejections, hp.max_gap_s, hp.deck_accel_tau_s,
              hp.deck_accel_sd_mps2, hp.range_sd_m, hp.init_v_rel_sd_mps, hp.accel_timeout_s,
+             static_cast<int>(hp.deck_accel_model), hp.deck_accel_freq_hz, hp.deck_accel_damping,
              hp.validate() ? hp.validate() : "valid");
   static_cast<void>(variant);
   static_cast<void>(hp);

@@ -52,6 +52,8 @@
 #include <type_traits>
 
 #include "deckland/core/covariance.hpp"
+#include "deckland/core/frames.hpp"
+#include "deckland/core/matrix_exp.hpp"
 #include "deckland/core/status.hpp"
 #include "deckland/core/time.hpp"
 #include "deckland/core/types.hpp"
@@ -64,6 +66,14 @@ template <typename Scalar>
 [[nodiscard]] constexpr Scalar deck_velocity_z(Scalar v_vehicle_z_mps, Scalar v_rel_z_mps) noexcept {
   return v_vehicle_z_mps - v_rel_z_mps;
 }
+
+/// The model of the deck's vertical acceleration (the filter's third state, and for SecondOrder a fourth).
+enum class DeckAccelModel : std::uint8_t {
+  Singer,       ///< first-order Gauss-Markov: a' = -a / tau + w (sd deck_accel_sd_mps2, deck_accel_tau_s)
+  SecondOrder,  ///< second-order low-pass: a'' = -w0^2 a - 2 zeta w0 a' + w (sd deck_accel_sd_mps2,
+                ///< natural frequency deck_accel_freq_hz, damping deck_accel_damping); a band-limited
+                ///< acceleration, as wave-driven deck motion is (no power far above the wave band)
+};
 
 /// How the range reading relates to the vertical distance when the vehicle is tilted.
 enum class RangeTiltModel : std::uint8_t {
@@ -131,6 +141,11 @@ struct HeaveFilterParams {
                                                   ///< about (Hs / 4) (2 pi / Tp)^2: 0.12 for Hs 0.3 m at 5 s, 0.4 for
                                                   ///< Hs 1 m at 5 s. Too small lags a rough sea; too large adds noise
   Scalar deck_accel_tau_s = Scalar(1.5);          ///< s, correlation time of the deck acceleration (~0.3 wave period)
+                                                  ///< (Singer only)
+  DeckAccelModel deck_accel_model = DeckAccelModel::Singer;  ///< see DeckAccelModel
+  Scalar deck_accel_freq_hz = Scalar(0.6);        ///< Hz, SecondOrder: natural frequency of the acceleration's
+                                                  ///< low-pass (near the encounter band's upper edge)
+  Scalar deck_accel_damping = Scalar(0.4);        ///< SecondOrder: its damping ratio
   Scalar max_vehicle_accel_mps2 = Scalar(100);    ///< m/s^2, a reported vehicle acceleration beyond this (~10 g: no
                                                   ///< multirotor does it) is a corrupt sample: predict() refuses it
                                                   ///< (InvalidArgument), it would only overflow the state
@@ -183,6 +198,10 @@ struct HeaveFilterParams {
     if (!nonneg(accel_unknown_psd) || accel_unknown_psd > Scalar(1e3)) return "accel_unknown_psd";
     if (!in(deck_accel_sd_mps2, Scalar(1e-6), Scalar(100))) return "deck_accel_sd_mps2";
     if (!in(deck_accel_tau_s, Scalar(1e-3), Scalar(1e3))) return "deck_accel_tau_s";
+    if (deck_accel_model != DeckAccelModel::Singer && deck_accel_model != DeckAccelModel::SecondOrder)
+      return "deck_accel_model";
+    if (!in(deck_accel_freq_hz, Scalar(1e-3), Scalar(10))) return "deck_accel_freq_hz";
+    if (!in(deck_accel_damping, Scalar(0.05), Scalar(10))) return "deck_accel_damping";
     if (!pos(max_vehicle_accel_mps2) || max_vehicle_accel_mps2 > Scalar(1e3)) return "max_vehicle_accel_mps2";
     if (!in(init_v_rel_sd_mps, Scalar(1e-6), Scalar(100))) return "init_v_rel_sd_mps";
     if (!pos(healthy_range_age_s)) return "healthy_range_age_s";
@@ -219,14 +238,15 @@ class HeaveFilter {
  public:
   using Scalar = Scalar_;
   using Params = HeaveFilterParams<Scalar>;
-  using State = Vec3<Scalar>;
-  using Covariance = Mat3<Scalar>;
+  using State = Eigen::Matrix<Scalar, 4, 1>;
+  using Covariance = Eigen::Matrix<Scalar, 4, 4>;
   static_assert(std::is_floating_point<Scalar>::value, "HeaveFilter needs a floating-point Scalar");
 
   /// State indices.
   static constexpr int kD = 0;
   static constexpr int kVRel = 1;
   static constexpr int kADeck = 2;
+  static constexpr int kJDeck = 3;  ///< the deck acceleration's rate (DeckAccelModel::SecondOrder; 0 with Singer)
 
   /// Invalid params are kept aside: every later call then answers InvalidParams.
   explicit HeaveFilter(const Params& params = Params()) noexcept : params_(params) {
@@ -438,7 +458,8 @@ class HeaveFilter {
 
   // ------------------------------------------------------------------ accessors
   [[nodiscard]] bool initialized() const noexcept { return initialized_; }
-  /// [d, v_rel_z, a_deck_z] at time() (zero before initialisation).
+  /// [d, v_rel_z, a_deck_z, its rate] at time() (zero before initialisation; the rate is 0 with the Singer
+  /// model).
   [[nodiscard]] const State& state() const noexcept { return x_; }
   /// Covariance of state() (zero before initialisation).
   [[nodiscard]] const Covariance& covariance() const noexcept { return P_; }
@@ -621,11 +642,15 @@ class HeaveFilter {
   }
 
   void initialize(TimeS t, Scalar z, Scalar R) noexcept {
-    x_ << z, Scalar(0), Scalar(0);
+    x_ << z, Scalar(0), Scalar(0), Scalar(0);
     P_.setZero();
     P_(kD, kD) = R;
     P_(kVRel, kVRel) = params_.init_v_rel_sd_mps * params_.init_v_rel_sd_mps;
     P_(kADeck, kADeck) = params_.deck_accel_sd_mps2 * params_.deck_accel_sd_mps2;
+    if (second_order()) {  // the stationary variance of a' for the second-order model: w0^2 sd^2
+      const Scalar w0 = Scalar(2) * kPi<Scalar> * params_.deck_accel_freq_hz;
+      P_(kJDeck, kJDeck) = w0 * w0 * P_(kADeck, kADeck);
+    }
     initialized_ = true;
     t_ = t;
     t_last_meas_ = t;
@@ -636,9 +661,11 @@ class HeaveFilter {
   void restart_on(TimeS t, Scalar z, Scalar R) noexcept {
     const Scalar v = x_(kVRel);
     const Scalar a = x_(kADeck);
+    const Scalar j = x_(kJDeck);
     initialize(t, z, R);
     x_(kVRel) = v;
     x_(kADeck) = a;
+    x_(kJDeck) = j;
   }
 
   /// phi1(x) = (1 - e^-x) / x and phi2(x) = (x - 1 + e^-x) / x^2 for x >= 0, accurate near 0.
@@ -658,7 +685,7 @@ class HeaveFilter {
   static State response_to_a(Scalar s, Scalar beta) noexcept {
     Scalar p1, p2;
     phi(beta * s, p1, p2);
-    return State(s * s * p2, -s * p1, std::exp(-beta * s));
+    return State(s * s * p2, -s * p1, std::exp(-beta * s), Scalar(0));
   }
 
   /// Propagates to t (>= t_) with the held vehicle acceleration when it is fresh. False (nothing
@@ -676,31 +703,16 @@ class HeaveFilter {
     if (!(dt > Scalar(0))) return true;
     const int n = std::max(1, static_cast<int>(std::ceil(static_cast<TimeS>(dt) / kMaxSubstepS)));
     const Scalar h = dt / static_cast<Scalar>(n);
-    const Scalar beta = Scalar(1) / params_.deck_accel_tau_s;
-    const Scalar q_a = Scalar(2) * params_.deck_accel_sd_mps2 * params_.deck_accel_sd_mps2 * beta;
     const Scalar q_v = u_known ? params_.accel_noise_psd : params_.accel_unknown_psd;
     const Scalar u_eff = u_known ? u : Scalar(0);
-
-    // Transition (exact).
-    const State g_h = response_to_a(h, beta);
-    Covariance F = Covariance::Identity();
-    F(kD, kVRel) = -h;
-    F.col(kADeck) = g_h;
-    // Input (exact for a constant u over the step): [-h^2/2, h, 0] u.
-    const State b(-h * h / Scalar(2) * u_eff, h * u_eff, Scalar(0));
-    // Process noise: white vehicle-acceleration noise (closed form) + deck acceleration (Gauss-Legendre).
-    Covariance Q = Covariance::Zero();
-    Q(kD, kD) = q_v * h * h * h / Scalar(3);
-    Q(kD, kVRel) = Q(kVRel, kD) = -q_v * h * h / Scalar(2);
-    Q(kVRel, kVRel) = q_v * h;
-    const Scalar xi = std::sqrt(Scalar(0.6));
-    const Scalar nodes[3] = {Scalar(0.5) * h * (Scalar(1) - xi), Scalar(0.5) * h, Scalar(0.5) * h * (Scalar(1) + xi)};
-    const Scalar weights[3] = {Scalar(5) / Scalar(18) * h, Scalar(8) / Scalar(18) * h, Scalar(5) / Scalar(18) * h};
-    for (int i = 0; i < 3; ++i) {
-      const State g = response_to_a(nodes[i], beta);
-      Q += (weights[i] * q_a) * (g * g.transpose());
+    // Input (exact for a constant u over the step): [-h^2/2, h, 0, 0] u (u drives v_rel alone).
+    const State b(-h * h / Scalar(2) * u_eff, h * u_eff, Scalar(0), Scalar(0));
+    Covariance F, Q;
+    if (second_order()) {
+      if (!discretize_second_order(h, q_v, F, Q)) return false;
+    } else {
+      discretize_singer(h, q_v, F, Q);
     }
-
     State x = x_;
     Covariance P = P_;
     for (int k = 0; k < n; ++k) {
@@ -712,6 +724,65 @@ class HeaveFilter {
     x_ = x;
     P_ = P;
     return true;
+  }
+
+  [[nodiscard]] bool second_order() const noexcept {
+    return params_.deck_accel_model == DeckAccelModel::SecondOrder;
+  }
+
+  /// The Singer model over a step h: transition in closed form, process noise by quadrature. The
+  /// fourth state (the acceleration's rate) is not part of this model: its row and column are zero.
+  void discretize_singer(Scalar h, Scalar q_v, Covariance& F, Covariance& Q) const noexcept {
+    const Scalar beta = Scalar(1) / params_.deck_accel_tau_s;
+    const Scalar q_a = Scalar(2) * params_.deck_accel_sd_mps2 * params_.deck_accel_sd_mps2 * beta;
+    // Transition (exact).
+    const State g_h = response_to_a(h, beta);
+    F = Covariance::Identity();
+    F(kD, kVRel) = -h;
+    F.col(kADeck) = g_h;
+    F(kJDeck, kJDeck) = Scalar(0);
+    // Process noise: white vehicle-acceleration noise (closed form) + deck acceleration (Gauss-Legendre).
+    Q = Covariance::Zero();
+    Q(kD, kD) = q_v * h * h * h / Scalar(3);
+    Q(kD, kVRel) = Q(kVRel, kD) = -q_v * h * h / Scalar(2);
+    Q(kVRel, kVRel) = q_v * h;
+    const Scalar xi = std::sqrt(Scalar(0.6));
+    const Scalar nodes[3] = {Scalar(0.5) * h * (Scalar(1) - xi), Scalar(0.5) * h, Scalar(0.5) * h * (Scalar(1) + xi)};
+    const Scalar weights[3] = {Scalar(5) / Scalar(18) * h, Scalar(8) / Scalar(18) * h, Scalar(5) / Scalar(18) * h};
+    for (int i = 0; i < 3; ++i) {
+      const State g = response_to_a(nodes[i], beta);
+      Q += (weights[i] * q_a) * (g * g.transpose());
+    }
+  }
+
+  /// The second-order model over a step h, both exact (Van Loan): with the continuous model
+  ///   d' = -v_rel,  v_rel' = u - a + w_v,  a' = j,  j' = -w0^2 a - 2 zeta w0 j + w_j,
+  /// A its matrix and Qc = diag(0, q_v, 0, q_j) (q_j = 4 zeta w0^3 sd^2: a stationary sd of a of
+  /// deck_accel_sd_mps2), exp([[-A, Qc], [0, A^T]] h) = [[., G], [0, F^T]] and Q = F G. False when
+  /// the exponential fails (it cannot with validated Params and h <= kMaxSubstepS).
+  [[nodiscard]] bool discretize_second_order(Scalar h, Scalar q_v, Covariance& F, Covariance& Q) const noexcept {
+    const Scalar w0 = Scalar(2) * kPi<Scalar> * params_.deck_accel_freq_hz;
+    const Scalar zeta = params_.deck_accel_damping;
+    const Scalar sd = params_.deck_accel_sd_mps2;
+    Covariance A = Covariance::Zero();
+    A(kD, kVRel) = Scalar(-1);
+    A(kVRel, kADeck) = Scalar(-1);
+    A(kADeck, kJDeck) = Scalar(1);
+    A(kJDeck, kADeck) = -w0 * w0;
+    A(kJDeck, kJDeck) = Scalar(-2) * zeta * w0;
+    Covariance Qc = Covariance::Zero();
+    Qc(kVRel, kVRel) = q_v;
+    Qc(kJDeck, kJDeck) = Scalar(4) * zeta * w0 * w0 * w0 * sd * sd;
+    Eigen::Matrix<Scalar, 8, 8> M = Eigen::Matrix<Scalar, 8, 8>::Zero();
+    M.template topLeftCorner<4, 4>() = -A * h;
+    M.template topRightCorner<4, 4>() = Qc * h;
+    M.template bottomRightCorner<4, 4>() = A.transpose() * h;
+    Eigen::Matrix<Scalar, 8, 8> E;
+    if (!deckland::expm(M, E)) return false;
+    F = E.template bottomRightCorner<4, 4>().transpose();
+    Q = F * E.template topRightCorner<4, 4>();
+    deckland::symmetrize(Q);
+    return F.allFinite() && Q.allFinite();
   }
 
   Params params_;
