@@ -3,7 +3,7 @@
 //   deckland-campaign [--sea-state LIST] [--hs LIST] [--drift LIST] [--drift-dir LIST(deg)]
 //                     [--transit LIST] [--wind LIST] [--wind-max M] [--gust-max M] [--latency LIST]
 //                     [--runs N] [--seed-base N] [--controller LIST] [--faults all|none|LIST]
-//                     [--oracle off|deck|deck-measured] [--accel-predictor]
+//                     [--oracle off|deck|deck-measured] [--accel-predictor] [--second-order-heave]
 //                     [--jobs N] [--json FILE|-] [--plot FILE.png] [--quiet] [--help]
 //
 // Every cell of the grid (controller x sea state x drift x drift direction x
@@ -55,6 +55,8 @@ void usage() {
       "                       bound on what estimation costs, not a way to land\n"
       "  --accel-predictor    deckland feeds the deck acceleration predictor's acceleration forward\n"
       "                       (LandingParams::deck_accel_prediction, off by default)\n"
+      "  --second-order-heave deckland's heave filter models the deck acceleration as a second-order\n"
+      "                       low-pass (HeaveFilterParams::deck_accel_model = SecondOrder; Singer by default)\n"
       "  --jobs N             worker threads (default: all cores)\n"
       "  --json FILE          write every run and every cell as JSON (- = stdout); each run carries\n"
       "                       the deckland-sim command that flies it again (\"replay\")\n"
@@ -143,7 +145,7 @@ int main(int argc, char** argv) {
   sim::Faults faults;
   sim::DeckOracle oracle = sim::DeckOracle::Off;
   std::string json_path, plot_path;
-  bool quiet = false, accel_predictor = false;
+  bool quiet = false, accel_predictor = false, second_order_heave = false;
   std::string faults_arg = "none", oracle_arg = "off";
   for (int i = 1; i < argc; ++i) {
     const std::string flag = argv[i];
@@ -157,6 +159,10 @@ int main(int argc, char** argv) {
     }
     if (flag == "--accel-predictor") {
       accel_predictor = true;
+      continue;
+    }
+    if (flag == "--second-order-heave") {
+      second_order_heave = true;
       continue;
     }
     if (i + 1 >= argc) fail("flag '" + flag + "' needs a value (see --help)");
@@ -267,6 +273,7 @@ int main(int argc, char** argv) {
       o.scenario.faults = faults;
       o.scenario.deck_oracle = oracle;
       o.deck_accel_prediction = accel_predictor;
+      o.heave_second_order = second_order_heave;
       run.out = examples::fly(o, [](const sim::TickRecord&) {}, [](const LandingEvent&) {});
       const std::size_t n = done.fetch_add(1) + 1;
       if (!quiet) {
@@ -286,6 +293,8 @@ int main(int argc, char** argv) {
   // per cell
   if (accel_predictor)
     std::printf("deckland with the deck acceleration predictor (LandingParams::deck_accel_prediction)\n");
+  if (second_order_heave)
+    std::printf("deckland's heave filter with the second-order deck acceleration model (DeckAccelModel::SecondOrder)\n");
   if (oracle != sim::DeckOracle::Off)
     std::printf("deck oracle '%s': the TRUE deck vertical motion fed forward to deckland (a diagnostic bound, not a\n"
                 "landing; paper and baseline send no vertical deck feed-forward and are unchanged)\n",
@@ -327,9 +336,9 @@ int main(int argc, char** argv) {
               wall, jobs, double(work.size()) / wall, sim_time, sim_time / wall);
   // JSON
   const auto write_json = [&](std::FILE* f) {
-    std::fprintf(f, "{\"landings\":%zu,\"wall_s\":%s,\"landings_per_s\":%s,\"deck_oracle\":\"%s\",\"accel_predictor\":%s,\"cells\":[",
+    std::fprintf(f, "{\"landings\":%zu,\"wall_s\":%s,\"landings_per_s\":%s,\"deck_oracle\":\"%s\",\"accel_predictor\":%s,\"second_order_heave\":%s,\"cells\":[",
                  work.size(), num(wall, 2).c_str(), num(double(work.size()) / wall, 2).c_str(), sim::to_string(oracle),
-                 accel_predictor ? "true" : "false");
+                 accel_predictor ? "true" : "false", second_order_heave ? "true" : "false");
     for (std::size_t c = 0; c < cells.size(); ++c) {
       const Cell& ce = cells[c];
       const CellStats& s = stats[c];
@@ -358,10 +367,11 @@ int main(int argc, char** argv) {
       char replay[512];
       std::snprintf(replay, sizeof replay,
                     "deckland-sim --seed %llu --hs %.17g --drift %.17g --drift-dir %.17g --transit %.17g --wind %.17g "
-                    "--wind-dir %.17g --gust %.17g --latency %.17g --controller %s --faults %s --oracle %s%s",
+                    "--wind-dir %.17g --gust %.17g --latency %.17g --controller %s --faults %s --oracle %s%s%s",
                     static_cast<unsigned long long>(r.seed), c.hs, c.drift, c.drift_dir_deg, c.transit, r.wind,
                     r.wind_dir / kDeg, r.gust, c.latency, examples::to_string(c.controller), faults_arg.c_str(),
-                    oracle_arg.c_str(), accel_predictor ? " --accel-predictor" : "");
+                    oracle_arg.c_str(), accel_predictor ? " --accel-predictor" : "",
+                    second_order_heave ? " --second-order-heave" : "");
       std::fprintf(f,
                    "%s{\"cell\":%zu,\"seed\":%llu,\"wind_mps\":%s,\"outcome\":\"%s\",\"offset_m\":%s,\"pad_x_m\":%s,"
                    "\"pad_y_m\":%s,\"rel_vz_mps\":%s,\"time_to_land_s\":%s,\"retries\":%d,\"replay\":\"%s\"}",

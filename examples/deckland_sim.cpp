@@ -4,7 +4,8 @@
 //                [--transit MPS] [--wind MPS] [--wind-dir DEG] [--gust MPS] [--latency S]
 //                [--start-offset M] [--duration S] [--controller deckland|paper|baseline]
 //                [--camera geometric|rendered] [--faults all|none|LIST] [--replay FILE]
-//                [--oracle off|deck|deck-measured] [--accel-predictor] [--csv FILE] [--json]
+//                [--oracle off|deck|deck-measured] [--accel-predictor] [--second-order-heave]
+//                [--csv FILE] [--json]
 //                [--plot FILE.png] [--quiet] [--help]
 //
 // Defaults reproduce the paper's reported run: sea state 3, lateral drift
@@ -49,6 +50,8 @@ void usage(std::FILE* f) {
                "                        forward in Compensation (a diagnostic bound; see deckland-campaign --help)\n"
                "  --accel-predictor     deckland feeds the deck acceleration predictor's acceleration forward\n"
                "                        (LandingParams::deck_accel_prediction, off by default)\n"
+               "  --second-order-heave  deckland's heave filter models the deck acceleration as a second-order\n"
+               "                        low-pass (HeaveFilterParams::deck_accel_model = SecondOrder; Singer by default)\n"
                "  --csv FILE            one row per control tick\n"
                "  --json                print the result as one JSON object on stdout\n"
                "  --plot FILE.png       draw the paper's Section 5.1 figures (needs /usr/bin/python3 + matplotlib)\n"
@@ -137,6 +140,10 @@ int main(int argc, char** argv) {
     }
     if (flag == "--quiet") {
       quiet = true;
+      continue;
+    }
+    if (flag == "--second-order-heave") {
+      o.heave_second_order = true;
       continue;
     }
     if (flag == "--accel-predictor") {
@@ -236,6 +243,7 @@ int main(int argc, char** argv) {
     if (o.scenario.deck_oracle != sim::DeckOracle::Off)
       std::printf("deck oracle '%s': the TRUE deck vertical motion fed forward (a diagnostic bound, not a landing)\n",
                   sim::to_string(o.scenario.deck_oracle));
+    if (o.heave_second_order) std::printf("heave filter: second-order deck acceleration model\n");
   }
   const auto on_tick = [&](const sim::TickRecord& r) {
     if (csv == nullptr) return;
@@ -265,12 +273,13 @@ int main(int argc, char** argv) {
   if (json) {
     std::printf("{\"outcome\":\"%s\",\"landed\":%s,\"time_to_land_s\":%s,\"touchdown_offset_m\":%s,"
                 "\"touchdown_rel_vz_mps\":%s,\"touchdown_tilt_deg\":%s,\"retries\":%d,\"sim_time_s\":%s,"
-                "\"wall_time_s\":%s,\"speedup\":%s,\"seed\":%llu,\"controller\":\"%s\",\"deck_oracle\":\"%s\",\"accel_predictor\":%s,\"transitions\":[",
+                "\"wall_time_s\":%s,\"speedup\":%s,\"seed\":%llu,\"controller\":\"%s\",\"deck_oracle\":\"%s\",\"accel_predictor\":%s,\"second_order_heave\":%s,\"transitions\":[",
                 sim::to_string(r.outcome), r.landed() ? "true" : "false", num(r.time_to_land_s, 2).c_str(),
                 num(td.offset_m, 4).c_str(), num(td.rel_vz_mps, 4).c_str(), num(td.tilt_deg, 2).c_str(), r.retries,
                 num(r.sim_time_s, 2).c_str(), num(out.wall_s, 4).c_str(), num(speedup, 0).c_str(),
                 static_cast<unsigned long long>(o.scenario.seed), examples::to_string(o.controller),
-                sim::to_string(o.scenario.deck_oracle), o.deck_accel_prediction ? "true" : "false");
+                sim::to_string(o.scenario.deck_oracle), o.deck_accel_prediction ? "true" : "false",
+                o.heave_second_order ? "true" : "false");
     for (std::size_t i = 0; i < out.events.size(); ++i) {
       const LandingEvent& e = out.events[i];
       char why[128];

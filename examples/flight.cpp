@@ -20,6 +20,8 @@ LandingParams<double> params_for(const FlightOptions& o) {
   LandingParams<double> base =
       o.controller == ControllerKind::Paper ? LandingParams<double>::paper() : LandingParams<double>{};
   if (o.controller == ControllerKind::Deckland && o.deck_accel_prediction) base.deck_accel_prediction = true;
+  if (o.controller == ControllerKind::Deckland && o.heave_second_order)
+    base.heave.deck_accel_model = DeckAccelModel::SecondOrder;
   return sim::host_params(o.scenario, base);
 }
 

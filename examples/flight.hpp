@@ -85,6 +85,9 @@ struct FlightOptions {
   /// deckland only: LandingParams::deck_accel_prediction on (the deck acceleration predictor's
   /// acceleration fed forward; off by default)
   bool deck_accel_prediction = false;
+  /// deckland only: the heave filter's second-order deck acceleration model
+  /// (HeaveFilterParams::deck_accel_model = SecondOrder; Singer by default)
+  bool heave_second_order = false;
 };
 
 struct FlightOutput {

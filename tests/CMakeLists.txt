@@ -105,8 +105,13 @@ if(TARGET deckland-sim)
     COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:deckland-sim>;--accel-predictor;--json"
       "-DPATTERN=\"outcome\":\"landed\".*\"accel_predictor\":true"
       -P ${CMAKE_CURRENT_SOURCE_DIR}/examples/expect_stdout.cmake)
+  # the heave filter's second-order deck acceleration model: named in the JSON, and the paper's run still lands
+  add_test(NAME deckland_sim_second_order_heave
+    COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:deckland-sim>;--second-order-heave;--json"
+      "-DPATTERN=\"outcome\":\"landed\".*\"second_order_heave\":true"
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/examples/expect_stdout.cmake)
   set_tests_properties(deckland_sim_same_seed_same_csv deckland_sim_bad_flag_exits_2 deckland_sim_default_landing_with_plot
-    deckland_sim_bad_oracle_exits_2 deckland_sim_accel_predictor PROPERTIES LABELS "example")
+    deckland_sim_bad_oracle_exits_2 deckland_sim_accel_predictor deckland_sim_second_order_heave PROPERTIES LABELS "example")
 endif()
 if(TARGET deckland-campaign)
   # one landing, its JSON: every run carries the deckland-sim command that flies it again
@@ -114,7 +119,14 @@ if(TARGET deckland-campaign)
     COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:deckland-campaign>;--runs;1;--jobs;1;--quiet;--json;-"
       "-DPATTERN=\"replay\":\"deckland-sim --seed 1 --hs 0.875 --drift 0.2"
       -P ${CMAKE_CURRENT_SOURCE_DIR}/examples/expect_stdout.cmake)
-  set_tests_properties(deckland_campaign_json_replay PROPERTIES LABELS "example")
+  # a switch of the controller is in the replay command too
+  add_test(NAME deckland_campaign_json_replay_second_order_heave
+    COMMAND ${CMAKE_COMMAND}
+      "-DCMD=$<TARGET_FILE:deckland-campaign>;--runs;1;--jobs;1;--quiet;--second-order-heave;--json;-"
+      "-DPATTERN=\"second_order_heave\":true.*\"replay\":\"deckland-sim [^\"]* --second-order-heave\""
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/examples/expect_stdout.cmake)
+  set_tests_properties(deckland_campaign_json_replay deckland_campaign_json_replay_second_order_heave
+    PROPERTIES LABELS "example")
 endif()
 if(TARGET deckland-deck-prediction)
   add_test(NAME deckland_deck_prediction_sway COMMAND deckland-deck-prediction --sway --seeds 1 --minutes 2)
