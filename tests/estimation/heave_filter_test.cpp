@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <unsupported/Eigen/MatrixFunctions>
 #include <cmath>
 #include <cstdio>
@@ -778,7 +779,6 @@ TEST(HeaveFilter, SecondOrderPredictionMatchesTheMatrixExponential) {
     ASSERT_EQ(f.update_range(10.1, 0.58, 0.0), Status::Ok);
     const Eigen::Vector4d x0 = f.state();
     const Eigen::Matrix4d P0 = f.covariance();
-    EXPECT_GT(P0(3, 3), 0.0);
     const double u = 0.7;
     ASSERT_EQ(f.predict(10.1 + dt, u), Status::Ok);
     Eigen::Matrix4d F, Q;
@@ -788,6 +788,91 @@ TEST(HeaveFilter, SecondOrderPredictionMatchesTheMatrixExponential) {
     const Eigen::Matrix4d P_ref = F * P0 * F.transpose() + Q;
     EXPECT_TRUE(test::matrices_near(Eigen::Matrix4d(f.covariance()), P_ref, 1e-9 * P_ref.norm())) << "dt " << dt;
   }
+}
+
+TEST(HeaveFilter, SecondOrderModelReachesItsStationaryVariances) {
+  // GIVEN the second-order model, initialised, and no measurement for 55 s
+  // WHEN it predicts in 0.1-s steps
+  // THEN the deck acceleration's variance tends to sd^2 and its rate's to w0^2 sd^2, uncorrelated: the
+  // process noise has the size the Params promise (independent of any discretisation reference).
+  HeaveFilterParams<double> p;
+  p.deck_accel_model = DeckAccelModel::SecondOrder;
+  p.deck_accel_sd_mps2 = 0.7;
+  p.max_gap_s = 60.0;
+  HeaveFilter<double> f(p);
+  ASSERT_EQ(f.update_range(0.0, 0.6, 0.0), Status::Ok);
+  for (int k = 1; k <= 550; ++k) ASSERT_EQ(f.predict(0.1 * k, 0.0), Status::Ok) << k;
+  const double w0 = 2.0 * kPi<double> * p.deck_accel_freq_hz, var_a = 0.7 * 0.7;
+  EXPECT_NEAR(f.covariance()(2, 2), var_a, 1e-6 * var_a);
+  EXPECT_NEAR(f.covariance()(3, 3), w0 * w0 * var_a, 1e-6 * w0 * w0 * var_a);
+  EXPECT_NEAR(f.covariance()(2, 3), 0.0, 1e-6 * w0 * var_a);
+}
+
+TYPED_TEST(HeaveFilterTyped, SecondOrderModelStaysPositiveSemiDefiniteAtTheValidatedExtremes) {
+  // GIVEN the second-order model at the corners of its validated Params (10 Hz, damping 10 or 0.05,
+  // sd 100 m/s^2; slow and tiny ones too), readings every 0.25 s or 1/30 s, predictions in between
+  // WHEN it runs 300 cycles
+  // THEN no call answers NonFinite and the covariance stays symmetric positive semi-definite (its
+  // smallest eigenvalue within round-off of zero) with a finite state. (A Van Loan exponential scaled by
+  // the process noise instead of the dynamics lost F and Q here: the review of 2026-12-22.)
+  using Scalar = TypeParam;
+  struct Corner {
+    double freq_hz, damping, sd;
+  };
+  const Corner corners[] = {{10, 10, 100}, {10, 0.05, 100}, {10, 1, 100}, {3, 2, 1}, {0.6, 10, 1}, {1e-3, 0.05, 1e-3}};
+  const double tol = sizeof(Scalar) == 4 ? 1e-4 : 1e-9;
+  for (const Corner& c : corners) {
+    for (const double period : {0.25, 1.0 / 30.0}) {
+      SCOPED_TRACE(::testing::Message() << c.freq_hz << " Hz, damping " << c.damping << ", sd " << c.sd << ", period "
+                                        << period);
+      HeaveFilterParams<Scalar> p;
+      p.deck_accel_model = DeckAccelModel::SecondOrder;
+      p.deck_accel_freq_hz = Scalar(c.freq_hz);
+      p.deck_accel_damping = Scalar(c.damping);
+      p.deck_accel_sd_mps2 = Scalar(c.sd);
+      ASSERT_EQ(p.validate(), nullptr);
+      HeaveFilter<Scalar> f(p);
+      sim::Rng rng(3);
+      for (int k = 0; k < 300; ++k) {
+        const double t = 1.0 + k * period;
+        ASSERT_NE(f.predict(t - 0.5 * period, static_cast<Scalar>(0.1 * rng.normal())), Status::NonFinite) << k;
+        const Scalar z = static_cast<Scalar>(0.6 + 0.05 * std::sin(t) + 0.01 * rng.normal());
+        ASSERT_NE(f.update_range(t, z, Scalar(0)), Status::NonFinite) << k;
+        ASSERT_TRUE(f.initialized()) << k;
+        const auto& P = f.covariance();
+        ASSERT_TRUE(f.state().allFinite() && P.allFinite()) << k;
+        ASSERT_EQ(P, P.transpose()) << k;
+        const Eigen::SelfAdjointEigenSolver<typename HeaveFilter<Scalar>::Covariance> es(P, Eigen::EigenvaluesOnly);
+        ASSERT_GE(static_cast<double>(es.eigenvalues().minCoeff()),
+                  -tol * static_cast<double>(P.cwiseAbs().maxCoeff())) << k << "\n" << P;
+      }
+      EXPECT_GT(f.counters().range_accepted, 200u);
+    }
+  }
+}
+
+TEST(HeaveFilter, ChangingTheDeckAccelerationModelResetsTheRateState) {
+  // GIVEN a running second-order filter
+  // WHEN set_params switches it to Singer, then back
+  // THEN Singer's rate state and its covariances are zero, and back on SecondOrder the rate's variance
+  // is its stationary value, uncorrelated; the distance and velocity estimates are kept.
+  HeaveFilterParams<double> so;
+  so.deck_accel_model = DeckAccelModel::SecondOrder;
+  HeaveFilter<double> f(so);
+  for (int k = 0; k < 60; ++k) ASSERT_TRUE(accepted(f.update_range(k / 30.0, 0.6 + 0.05 * std::sin(k / 10.0), 0.0)));
+  ASSERT_NE(f.state()(3), 0.0);
+  const double d = f.d_m(), v = f.v_rel_z_mps();
+  HeaveFilterParams<double> singer = so;
+  singer.deck_accel_model = DeckAccelModel::Singer;
+  ASSERT_EQ(f.set_params(singer), Status::Ok);
+  EXPECT_EQ(f.state()(3), 0.0);
+  EXPECT_TRUE(f.covariance().row(3).isZero() && f.covariance().col(3).isZero());
+  EXPECT_EQ(f.d_m(), d);
+  EXPECT_EQ(f.v_rel_z_mps(), v);
+  ASSERT_EQ(f.set_params(so), Status::Ok);
+  const double w0 = 2.0 * kPi<double> * so.deck_accel_freq_hz;
+  EXPECT_DOUBLE_EQ(f.covariance()(3, 3), w0 * w0 * so.deck_accel_sd_mps2 * so.deck_accel_sd_mps2);
+  EXPECT_EQ(f.covariance()(2, 3), 0.0);
 }
 
 TEST(HeaveFilter, SecondOrderModelFollowsABandLimitedDeckAccelerationBetter) {

@@ -1,10 +1,11 @@
 // deckland/core/matrix_exp.hpp — exponential of a small fixed-size matrix, for exact discretisation.
 //
 // expm() is scaling and squaring with a Taylor series: A is halved until its 1-norm is at most 0.5,
-// the series is summed to order 12 (truncation under 0.5^13 / 13! ~ 2e-14 relative, below double's
-// round-off after the squarings), and the result is squared back. Meant for the few-state models of
-// the filters (a 4x4 transition, an 8x8 Van Loan block), whose norms stay small (the step times the
-// model's fastest rate); it is not a general-purpose expm (no Pade, no balancing).
+// the series is summed to order 12 (truncation under 0.5^13 / 13! ~ 2e-14 relative, about 100 times
+// double's epsilon), and the result is squared back. Meant for the few-state models of the filters,
+// called on blocks of norm <= ~1 (HeaveFilter's Van Loan block, scaled so): every squaring doubles the
+// relative error, and a large norm dominated by one block (a process-noise block far above the
+// dynamics) would shrink the others below precision. Not a general-purpose expm (no Pade, no balancing).
 //
 // Real-time: fixed-size Eigen only, no allocation, bounded loops (at most kMaxSquarings squarings).
 #pragma once

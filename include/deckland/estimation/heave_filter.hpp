@@ -11,11 +11,22 @@
 //   A finite stamp far ahead is taken as a long gap and every later, earlier stamp is then out of
 //   order: after a host clock jump, call reset().
 //
-// Model. State x = [d, v_rel_z, a_deck_z], continuous time:
+// Model. State x = [d, v_rel_z, a_deck_z, j_deck_z], continuous time:
 //   d'        = -v_rel_z
 //   v_rel_z'  =  a_vehicle_z - a_deck_z + w_v      w_v: noise of the reported vehicle acceleration
-//   a_deck_z' = -a_deck_z / tau + w_a              Singer model: a first-order Gauss-Markov deck
-//                                                  acceleration with stationary sd sigma_a, PSD 2 sigma_a^2 / tau
+//   a_deck_z' = -a_deck_z / tau + w_a              Singer model (DeckAccelModel::Singer, the default):
+//                                                  a first-order Gauss-Markov deck acceleration with
+//                                                  stationary sd sigma_a, PSD 2 sigma_a^2 / tau; j_deck_z = 0
+// or, DeckAccelModel::SecondOrder, a band-limited acceleration (a second-order low-pass of white noise):
+//   a_deck_z' = j_deck_z
+//   j_deck_z' = -w0^2 a_deck_z - 2 zeta w0 j_deck_z + w_j    PSD 4 zeta w0^3 sigma_a^2 (stationary sd sigma_a)
+// The Singer spectrum is flat to 1/(2 pi tau) and falls only as 1/f^2 beyond; wave-driven deck motion has
+// almost no acceleration above the wave band (the simulated catamaran: none above 1 Hz at sea states 3-4),
+// which the second-order model knows. On a band-limited synthetic deck it has 20 % less acceleration
+// error and 14 % less velocity error than the Singer state with the same sd (the unit test
+// SecondOrderModelFollowsABandLimitedDeckAccelerationBetter). LandingParams keeps Singer: in the closed
+// loop the second-order model lowered the touchdown speeds at sea states 2-3 but missed more pads at
+// sea state 4 (README, "The second-order deck acceleration model").
 // The paper's filter is a "basic Kalman filter" on [d, v_rel] (a constant-velocity model). The third
 // state lets the filter follow a heaving deck: wave heave is smooth, its acceleration is correlated
 // over a fraction of the wave period, and a constant-velocity model pays for every change of deck
@@ -29,9 +40,11 @@
 // period, and innovation-based noise adaptation was fooled by range-noise mismatch; neither was kept.
 // Tuning: deck_accel_sd_mps2 ~ (Hs / 4) (2 pi / Tp)^2 for the expected sea.
 //
-// Discretisation is exact for the transition matrix and the input (closed form with expm1-based
+// Discretisation is exact for the transition matrix and the input (Singer: closed form with expm1-based
 // phi functions, series for small arguments) and uses 3-point Gauss-Legendre quadrature for the
-// process-noise integral (positive semi-definite by construction); steps longer than 0.25 s are split.
+// process-noise integral (positive semi-definite by construction); the second-order model's transition
+// and process noise are both exact, by Van Loan's matrix exponential (core/matrix_exp.hpp). Steps longer
+// than 0.25 s are split.
 //
 // Measurements (each a scalar observation of d, so the innovation is an explicit 1x1 solve):
 //   update_range   ultrasonic reading; vertical distance = range * cos(tilt) (narrow beam) or the range
@@ -254,11 +267,20 @@ class HeaveFilter {
     reset();
   }
 
-  /// Replaces the parameters (InvalidParams and no change when they do not validate). The state is kept.
+  /// Replaces the parameters (InvalidParams and no change when they do not validate). The state is kept,
+  /// but for a change of deck_accel_model: to Singer the acceleration's rate and its covariances are
+  /// zeroed; to SecondOrder the rate's variance starts at its stationary value (w0^2 sd^2, no correlation).
   [[nodiscard]] Status set_params(const Params& params) noexcept {
     if (params.validate() != nullptr) return Status::InvalidParams;
+    const bool model_changed = params.deck_accel_model != params_.deck_accel_model;
     params_ = params;
     params_ok_ = true;
+    if (model_changed && initialized_) {
+      x_(kJDeck) = Scalar(0);
+      P_.row(kJDeck).setZero();
+      P_.col(kJDeck).setZero();
+      if (second_order()) P_(kJDeck, kJDeck) = stationary_rate_variance();
+    }
     return Status::Ok;
   }
   [[nodiscard]] const Params& params() const noexcept { return params_; }
@@ -357,9 +379,10 @@ class HeaveFilter {
   /// Returns (nothing changed unless said):
   ///   Ok              fused (or the filter initialised on it: d = reading, v_rel = 0)
   ///   Reinitialized   the Nth consecutive consistent rejection: the filter restarted on the reading,
-  ///                   keeping v_rel and a_deck but resetting their variances (the vehicle really jumped);
+  ///                   keeping v_rel, a_deck and its rate but resetting their variances (the vehicle
+  ///                   really jumped);
   ///                   or a rejection the other source's recent one agrees with (reinit_cross_source_s):
-  ///                   restarted on the reading with v_rel = a_deck = 0
+  ///                   restarted on the reading with v_rel = a_deck = 0 (and its rate)
   ///   TimeGap         no measurement for longer than max_gap_s: the filter restarted on the reading
   ///   GateRejected    NIS above gate_nis, or a jump from the previous reading (Params::range_jump_m;
   ///                   neither gated nor counted toward re-initialisation): not fused, the filter is
@@ -581,7 +604,7 @@ class HeaveFilter {
     }
     if (!propagate_to(t)) return Status::NonFinite;  // defensive: cannot happen with bounded inputs; nothing changed
 
-    const Scalar S = P_(kD, kD) + R;  // H = [1 0 0]: the innovation covariance is one number
+    const Scalar S = P_(kD, kD) + R;  // H = [1 0 0 0]: the innovation covariance is one number
     const Scalar y = z - x_(kD);
     if (!std::isfinite(S) || !(S > Scalar(0)) || !std::isfinite(y)) {  // defensive: cannot happen with valid P
       initialized_ = false;
@@ -647,10 +670,7 @@ class HeaveFilter {
     P_(kD, kD) = R;
     P_(kVRel, kVRel) = params_.init_v_rel_sd_mps * params_.init_v_rel_sd_mps;
     P_(kADeck, kADeck) = params_.deck_accel_sd_mps2 * params_.deck_accel_sd_mps2;
-    if (second_order()) {  // the stationary variance of a' for the second-order model: w0^2 sd^2
-      const Scalar w0 = Scalar(2) * kPi<Scalar> * params_.deck_accel_freq_hz;
-      P_(kJDeck, kJDeck) = w0 * w0 * P_(kADeck, kADeck);
-    }
+    if (second_order()) P_(kJDeck, kJDeck) = stationary_rate_variance();
     initialized_ = true;
     t_ = t;
     t_last_meas_ = t;
@@ -729,6 +749,11 @@ class HeaveFilter {
   [[nodiscard]] bool second_order() const noexcept {
     return params_.deck_accel_model == DeckAccelModel::SecondOrder;
   }
+  /// The second-order model's stationary variance of a': w0^2 sd^2.
+  [[nodiscard]] Scalar stationary_rate_variance() const noexcept {
+    const Scalar w0 = Scalar(2) * kPi<Scalar> * params_.deck_accel_freq_hz;
+    return w0 * w0 * params_.deck_accel_sd_mps2 * params_.deck_accel_sd_mps2;
+  }
 
   /// The Singer model over a step h: transition in closed form, process noise by quadrature. The
   /// fourth state (the acceleration's rate) is not part of this model: its row and column are zero.
@@ -758,9 +783,15 @@ class HeaveFilter {
   /// The second-order model over a step h, both exact (Van Loan): with the continuous model
   ///   d' = -v_rel,  v_rel' = u - a + w_v,  a' = j,  j' = -w0^2 a - 2 zeta w0 j + w_j,
   /// A its matrix and Qc = diag(0, q_v, 0, q_j) (q_j = 4 zeta w0^3 sd^2: a stationary sd of a of
-  /// deck_accel_sd_mps2), exp([[-A, Qc], [0, A^T]] h) = [[., G], [0, F^T]] and Q = F G. False when
-  /// the exponential fails (it cannot with validated Params and h <= kMaxSubstepS).
+  /// deck_accel_sd_mps2), exp([[-A, Qc], [0, A^T]] t) = [[., G], [0, F^T]] and Q = F G over a step t.
+  /// Conditioning: the block exp(-A t) grows as e^(|A| t) and Q = F G then cancels, and Qc can be ten
+  /// orders above A (sd 100 m/s^2 at 10 Hz), which would set the exponential's scaling. So Van Loan runs
+  /// on a step t = h / 2^s short enough that |A t| <= 0.5, on Qc divided by its largest entry (Q is
+  /// linear in Qc), and the step is then doubled s times: Q(2t) = F(t) Q(t) F(t)^T + Q(t), F(2t) = F(t)^2,
+  /// a sum of congruences of positive semi-definite matrices. False when the exponential fails (it
+  /// cannot with validated Params: |A| <= ~4e3 per second, h <= kMaxSubstepS).
   [[nodiscard]] bool discretize_second_order(Scalar h, Scalar q_v, Covariance& F, Covariance& Q) const noexcept {
+    constexpr int kMaxDoublings = 40;
     const Scalar w0 = Scalar(2) * kPi<Scalar> * params_.deck_accel_freq_hz;
     const Scalar zeta = params_.deck_accel_damping;
     const Scalar sd = params_.deck_accel_sd_mps2;
@@ -773,15 +804,30 @@ class HeaveFilter {
     Covariance Qc = Covariance::Zero();
     Qc(kVRel, kVRel) = q_v;
     Qc(kJDeck, kJDeck) = Scalar(4) * zeta * w0 * w0 * w0 * sd * sd;
+    const Scalar q_scale = std::max(Qc(kVRel, kVRel), Qc(kJDeck, kJDeck));  // > 0: q_j > 0 for valid Params
+    if (!(q_scale > Scalar(0)) || !std::isfinite(q_scale)) return false;
+    const Scalar a_norm = A.cwiseAbs().colwise().sum().maxCoeff() * h;
+    int doublings = 0;
+    Scalar t = h;
+    while (a_norm * (t / h) > Scalar(0.5)) {
+      if (++doublings > kMaxDoublings) return false;
+      t *= Scalar(0.5);
+    }
     Eigen::Matrix<Scalar, 8, 8> M = Eigen::Matrix<Scalar, 8, 8>::Zero();
-    M.template topLeftCorner<4, 4>() = -A * h;
-    M.template topRightCorner<4, 4>() = Qc * h;
-    M.template bottomRightCorner<4, 4>() = A.transpose() * h;
+    M.template topLeftCorner<4, 4>() = -A * t;
+    M.template topRightCorner<4, 4>() = (Qc / q_scale) * t;
+    M.template bottomRightCorner<4, 4>() = A.transpose() * t;
     Eigen::Matrix<Scalar, 8, 8> E;
     if (!deckland::expm(M, E)) return false;
     F = E.template bottomRightCorner<4, 4>().transpose();
     Q = F * E.template topRightCorner<4, 4>();
     deckland::symmetrize(Q);
+    for (int k = 0; k < doublings; ++k) {
+      Q = (F * Q * F.transpose() + Q).eval();
+      deckland::symmetrize(Q);
+      F = (F * F).eval();
+    }
+    Q *= q_scale;
     return F.allFinite() && Q.allFinite();
   }
 
