@@ -241,12 +241,14 @@ inline constexpr double kFlopsRegularisedInverse = 8 + kFlopsLdlt6 + 6 * kFlopsL
 /// (1), g g^T scaled and added (48); x = F x + b (32); P = F P F^T + Q (240); symmetrise (32); the
 /// trapezoidal input (2).
 inline constexpr double kFlopsHeavePredict = 4 + 45 + 5 + 10 + 15 + 3 * (45 + 1 + 48) + 32 + 240 + 32 + 2;
-/// The same with DeckAccelModel::SecondOrder, at 30 Hz: A, Qc (12); the 8x8 Van Loan block (64 + 64);
-/// its 1-norm (64 + 8); at h = 1/30 s one halving (65); 12 Horner terms, each an 8x8 product (960), the
-/// scaling (64) and the identity (8): 12 * 1032; one squaring (960); Q = F G (224) and its symmetrise
-/// (32); then x = F x + b, P = F P F^T + Q, symmetrise and the input as above (306).
+/// The same with DeckAccelModel::SecondOrder, at 30 Hz: A, Qc (12); |A| h and one halving to |A t| <= 0.5
+/// (16 + 4); the 8x8 Van Loan block with the noise normalised (64 + 64 + 16); expm's 1-norm (64 + 8)
+/// and its one halving (65); 12 Horner terms, each an 8x8 product (960), the scaling (64) and the
+/// identity (8): 12 * 1032; expm's one squaring (960); Q = F G (224) and its symmetrise (32); one
+/// doubling: F Q F^T + Q (240), symmetrise (32), F^2 (112); Q times the noise scale (16); then x = F x + b,
+/// P = F P F^T + Q, symmetrise and the input as above (306).
 inline constexpr double kFlopsHeavePredictSecondOrder =
-    12 + 128 + 72 + 65 + 12 * 1032 + 960 + 224 + 32 + 32 + 240 + 32 + 2;
+    12 + 20 + 144 + 72 + 65 + 12 * 1032 + 960 + 224 + 32 + 240 + 32 + 112 + 16 + 32 + 240 + 32 + 2;
 /// HeaveFilter::update_range at the stamp of the last predict (no propagation): cos(tilt) (20),
 /// sd (3 + 1), range * c, sd^2 (2); S, y, NIS (4); K (4 div); x += K y (8); A = I - K e^T (4);
 /// Joseph form A P A^T (224) + K R K^T (36); symmetrise (32).
