@@ -75,18 +75,27 @@ void BM_HeaveFilter_PredictUpdate(benchmark::State& state) {
 // 0: the Singer model (the default); 1: DeckAccelModel::SecondOrder (an 8x8 matrix exponential per step)
 BENCHMARK(BM_HeaveFilter_PredictUpdate)->Arg(0)->Arg(1);
 
-// A deck predictor's push at 30 Hz after a 30-s warm-up (fitted and healthy); returns the grid
-// samples per push for a grid of grid_period_s.
+// The deck predictors' 30-s warm-up (fitted and healthy): 900 pushes of the stream's deck z at
+// 30 Hz. Returns the last stamp; the next push reads the stream at warmup_pushes() % kRangeSamples.
+constexpr std::size_t warmup_pushes() { return 900; }
+template <class Predictor>
+double warm_up(Predictor& dp) {
+  const RangeStream& s = stream();
+  double t = 0.0;
+  for (std::size_t i = 0; i < warmup_pushes(); ++i) {
+    t += kRangeDt;
+    static_cast<void>(dp.push(t, s.deck_z_m[i % kRangeSamples]));
+  }
+  return t;
+}
+
+// A deck predictor's push at 30 Hz after the warm-up; returns the grid samples per push for a grid
+// of grid_period_s.
 template <class Predictor>
 double time_pushes(benchmark::State& state, Predictor& dp, double grid_period_s) {
   const RangeStream& s = stream();
-  double t = 0.0;
-  std::size_t k = 0;
-  for (int i = 0; i < 900; ++i) {
-    t += kRangeDt;
-    static_cast<void>(dp.push(t, s.deck_z_m[k]));
-    k = (k + 1) % kRangeSamples;
-  }
+  double t = warm_up(dp);
+  std::size_t k = warmup_pushes() % kRangeSamples;
   const double t_first = t;
   for (auto _ : state) {
     t += kRangeDt;
@@ -109,12 +118,7 @@ BENCHMARK(BM_DeckPredictor_Push);
 
 void BM_DeckPredictor_Predict1500ms(benchmark::State& state) {
   deckland::DeckPredictor<double> dp;
-  const RangeStream& s = stream();
-  double t = 0.0;
-  for (std::size_t i = 0; i < 900; ++i) {
-    t += kRangeDt;
-    static_cast<void>(dp.push(t, s.deck_z_m[i % kRangeSamples]));
-  }
+  const double t = warm_up(dp);
   double z = 0.0, vz = 0.0;
   double ahead = 1.5;
   for (auto _ : state) {
@@ -138,12 +142,7 @@ BENCHMARK(BM_DeckAccelPredictor_Push);
 
 void BM_DeckAccelPredictor_Predict(benchmark::State& state) {
   deckland::DeckAccelPredictor<double> dp;
-  const RangeStream& s = stream();
-  double t = 0.0;
-  for (std::size_t i = 0; i < 900; ++i) {
-    t += kRangeDt;
-    static_cast<void>(dp.push(t, s.deck_z_m[i % kRangeSamples]));
-  }
+  const double t = warm_up(dp);
   double a = 0.0, ahead = 0.3;
   for (auto _ : state) {
     benchmark::DoNotOptimize(ahead);

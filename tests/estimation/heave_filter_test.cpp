@@ -627,38 +627,38 @@ TYPED_TEST(HeaveFilterTyped, HealthFlag) {
 TYPED_TEST(HeaveFilterTyped, CovarianceStaysSymmetricPositiveDefinite) {
   using Scalar = TypeParam;
   for (const DeckAccelModel model : {DeckAccelModel::Singer, DeckAccelModel::SecondOrder}) {
-  SCOPED_TRACE(model == DeckAccelModel::Singer ? "Singer" : "SecondOrder");
-  sim::Rng rng(11);
-  HeaveFilterParams<Scalar> params;
-  params.deck_accel_model = model;
-  HeaveFilter<Scalar> f(params);
-  double t = 0.0;
-  for (int k = 0; k < 20000; ++k) {
-    t += rng.uniform(0.005, 0.05);
-    if (rng.bernoulli(0.7)) {
-      (void)f.predict(t, static_cast<Scalar>(0.2 * rng.normal()));
-    } else if (rng.bernoulli(0.9)) {
-      (void)f.update_range(t, static_cast<Scalar>(0.5 + 0.1 * std::sin(t) + 0.01 * rng.normal()),
-                           static_cast<Scalar>(0.1 * rng.normal()));
-    } else {
-      (void)f.update_vision(t, static_cast<Scalar>(0.5 + 0.1 * std::sin(t)), Scalar(0.05));
-    }
-    if (k % 997 == 0 && f.initialized()) {
-      const auto& P = f.covariance();
-      ASSERT_EQ(P, P.transpose()) << "exactly symmetric";
-      ASSERT_TRUE(f.state().allFinite());
-      if (model == DeckAccelModel::Singer) {
-        // the Singer model's fourth state (the acceleration's rate) is identically 0: its row and column too
-        ASSERT_TRUE(P.row(3).isZero() && P.col(3).isZero() && f.state()(3) == Scalar(0)) << P;
-        Eigen::LLT<Mat3<Scalar>> llt(P.template topLeftCorner<3, 3>());
-        ASSERT_EQ(llt.info(), Eigen::Success) << P;
+    SCOPED_TRACE(model == DeckAccelModel::Singer ? "Singer" : "SecondOrder");
+    sim::Rng rng(11);
+    HeaveFilterParams<Scalar> params;
+    params.deck_accel_model = model;
+    HeaveFilter<Scalar> f(params);
+    double t = 0.0;
+    for (int k = 0; k < 20000; ++k) {
+      t += rng.uniform(0.005, 0.05);
+      if (rng.bernoulli(0.7)) {
+        (void)f.predict(t, static_cast<Scalar>(0.2 * rng.normal()));
+      } else if (rng.bernoulli(0.9)) {
+        (void)f.update_range(t, static_cast<Scalar>(0.5 + 0.1 * std::sin(t) + 0.01 * rng.normal()),
+                             static_cast<Scalar>(0.1 * rng.normal()));
       } else {
-        Eigen::LLT<typename HeaveFilter<Scalar>::Covariance> llt(P);
-        ASSERT_EQ(llt.info(), Eigen::Success) << P;
+        (void)f.update_vision(t, static_cast<Scalar>(0.5 + 0.1 * std::sin(t)), Scalar(0.05));
+      }
+      if (k % 997 == 0 && f.initialized()) {
+        const auto& P = f.covariance();
+        ASSERT_EQ(P, P.transpose()) << "exactly symmetric";
+        ASSERT_TRUE(f.state().allFinite());
+        if (model == DeckAccelModel::Singer) {
+          // the Singer model's fourth state (the acceleration's rate) is identically 0: its row and column too
+          ASSERT_TRUE(P.row(3).isZero() && P.col(3).isZero() && f.state()(3) == Scalar(0)) << P;
+          Eigen::LLT<Mat3<Scalar>> llt(P.template topLeftCorner<3, 3>());
+          ASSERT_EQ(llt.info(), Eigen::Success) << P;
+        } else {
+          Eigen::LLT<typename HeaveFilter<Scalar>::Covariance> llt(P);
+          ASSERT_EQ(llt.info(), Eigen::Success) << P;
+        }
       }
     }
-  }
-  EXPECT_TRUE(f.initialized());
+    EXPECT_TRUE(f.initialized());
   }
 }
 

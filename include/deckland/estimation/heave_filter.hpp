@@ -806,12 +806,13 @@ class HeaveFilter {
     Qc(kJDeck, kJDeck) = Scalar(4) * zeta * w0 * w0 * w0 * sd * sd;
     const Scalar q_scale = std::max(Qc(kVRel, kVRel), Qc(kJDeck, kJDeck));  // > 0: q_j > 0 for valid Params
     if (!(q_scale > Scalar(0)) || !std::isfinite(q_scale)) return false;
-    const Scalar a_norm = A.cwiseAbs().colwise().sum().maxCoeff() * h;
+    Scalar a_norm = A.cwiseAbs().colwise().sum().maxCoeff() * h;  // |A t|, halved with t
     int doublings = 0;
     Scalar t = h;
-    while (a_norm * (t / h) > Scalar(0.5)) {
+    while (a_norm > Scalar(0.5)) {
       if (++doublings > kMaxDoublings) return false;
       t *= Scalar(0.5);
+      a_norm *= Scalar(0.5);
     }
     Eigen::Matrix<Scalar, 8, 8> M = Eigen::Matrix<Scalar, 8, 8>::Zero();
     M.template topLeftCorner<4, 4>() = -A * t;
