@@ -930,6 +930,7 @@ class LandingController {
       case LandingState::Compensation:
         comp_phase_ = 0;
         world_hold_ = false;
+        deck_z_measured_ = kNaN;
         h_ref_ = std::isfinite(height_) ? height_ : Scalar(1);
         t_hold_start_ = t;
         break;
@@ -1186,9 +1187,10 @@ class LandingController {
     if (comp_phase_ == 2 && !vision_fresh) comp_phase_ = 3;
     // blind (no height measurement of any kind for blind_hold_after_s) in the approach or the hold:
     // pause there, holding the world height (below), until the next accepted measurement
-    const bool blind = (comp_phase_ == 0 || comp_phase_ == 1) &&
-                       !(t - heave_.last_accepted_time() <= p_.blind_hold_after_s);
+    const bool unmeasured = !(t - heave_.last_accepted_time() <= p_.blind_hold_after_s);
+    const bool blind = (comp_phase_ == 0 || comp_phase_ == 1) && unmeasured;
     tel_.blind_hold = blind;
+    if (!unmeasured) deck_z_measured_ = deck_z_;
     if (!blind) switch (comp_phase_) {  // blind: h_ref_ stays, no final descent starts
       case 0:  // approach at the compensation descent speed down to the hold height
         h_rate = -p_.compensation_descent_mps;
@@ -1250,6 +1252,19 @@ class LandingController {
       vff.z() = std::min(vff.z(), Scalar(0));
       aff.z() = Scalar(0);
       tel_.deck_accel_predicted = false;
+    }
+    // Unmeasured (blind, or backing off blind), the setpoint also climbs in the world frame, up to
+    // the back-off height over the deck where it was last measured: a deck that turns upward while
+    // nothing measures it (the sonar's incidence dropouts over a pitching deck, no tag in view that
+    // close) meets a vehicle climbing away from it instead of one holding still.
+    if (unmeasured && p_.blind_climb_mps > Scalar(0) && std::isfinite(deck_z_measured_)) {
+      const Scalar z_top = deck_z_measured_ - backoff_height - p_.gear_bottom_z_body_m;
+      if (z_hold_ > z_top) {
+        z_hold_ = std::max(z_hold_ - p_.blind_climb_mps * dt, z_top);
+        vff.z() = std::min(vff.z(), -p_.blind_climb_mps);
+        aff.z() = Scalar(0);
+        tel_.deck_accel_predicted = false;
+      }
     }
     return z_hold_;
   }
@@ -1357,6 +1372,7 @@ class LandingController {
   Scalar z_off_pad_ = std::numeric_limits<Scalar>::infinity();  // its NED z setpoint so far (climbs or holds)
   bool world_hold_ = false;  // Compensation climbs or holds its NED z setpoint z_hold_ (see compensation_z)
   Scalar z_hold_ = 0;
+  Scalar deck_z_measured_ = kNaN;  // NED z of the deck at the last tick with a height measured (Compensation)
   Scalar pad_yaw_ = 0, yaw_hold_ = 0, yaw_sp_ = 0, z_ref_ = 0, h_ref_ = 0, time_placed_ = 0;
   Scalar z_sensor_ = 0, deck_z_ = 0, rel_vz_ = 0, deck_vz_ = 0, height_ = 0, placement_error_ = 0;
   int dead_zone_run_ = 0;  ///< consecutive range readings in the dead zone

@@ -227,6 +227,16 @@ struct LandingParams {
   /// The approach goes on with the first accepted measurement (no back-off, no retry). A 30 Hz range
   /// sensor leaves 33 ms between readings: 0.1 s is three readings missed or rejected. Infinity: off.
   Scalar blind_hold_after_s = Scalar(0.1);
+  /// m/s: while nothing measures the height in Compensation's approach, hold or back-off (as for
+  /// blind_hold_after_s), the setpoint also climbs in the world frame at this rate, up to the
+  /// back-off height (max(min_deck_clearance_m, hold_height_m)) over the deck as last measured.
+  /// The range sensor goes quiet exactly when the vehicle tilts after a swaying pad over a pitching
+  /// deck (incidence dropouts), and at the hold height no tag is in view: at sea states 3-4 the deck
+  /// turned from falling to rising at 1-1.6 m/s inside such gaps of 0.3-0.7 s and met a vehicle
+  /// holding its world height (most hard contacts of the grid, in the approach or the hold, not the
+  /// final descent). Grid at sea states 3-4, seeds 1-800 (9,600 landings): unsafe 33 -> 17, hard
+  /// contacts 23 -> 8; 1.0 m/s did as well (16) with more aborts (8 against 2). 0: hold only.
+  Scalar blind_climb_mps = Scalar(0.5);
   /// s: Compensation starts its final descent only on a pad frame at most this old (its exposure);
   /// over a swaying deck a coasting pad prediction is decimetres off within a second.
   Scalar final_descent_max_vision_age_s = Scalar(0.4);
@@ -365,6 +375,7 @@ struct LandingParams {
     p.search.radius_step_m = Scalar(0.5);  // the paper's 0.5 m between circles
     p.controlled_touchdown = false;
     p.min_deck_clearance_m = Scalar(0);
+    p.blind_climb_mps = Scalar(0);
     p.off_pad_clearance_m = Scalar(0);
     // no back-off: off-centre, stale vision or an unhealthy heave filter is pad lost
     p.fsm.lost_debounce_s = 0.5;
@@ -429,6 +440,8 @@ struct LandingParams {
     if (!(off_pad_vision_age_s > Scalar(0))) return {"", "off_pad_vision_age_s"};  // NaN too; Infinity = off
     if (!(std::isfinite(heave_backoff_after_s) && heave_backoff_after_s >= Scalar(0))) return {"", "heave_backoff_after_s"};
     if (!(blind_hold_after_s >= Scalar(0))) return {"", "blind_hold_after_s"};  // NaN fails, +inf is off
+    if (!(std::isfinite(blind_climb_mps) && blind_climb_mps >= Scalar(0) && blind_climb_mps <= Scalar(100)))
+      return {"", "blind_climb_mps"};
     if (!pos(final_descent_max_vision_age_s)) return {"", "final_descent_max_vision_age_s"};
     if (!(std::isfinite(max_touchdown_wait_s) && max_touchdown_wait_s >= Scalar(0))) return {"", "max_touchdown_wait_s"};
     if (!pos(autopilot_z_p)) return {"", "autopilot_z_p"};

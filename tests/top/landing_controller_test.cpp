@@ -1943,6 +1943,65 @@ TEST(LandingControllerScenario, WithNoHeightMeasuredTheApproachPausesAtItsWorldH
   EXPECT_GT(descent_m[1], 0.005) << "the case the pause is for: " << descent_m[1];
 }
 
+TEST(LandingControllerScenario, WithNoHeightMeasuredTheSetpointClimbsAwayFromTheDeck) {
+  // three vehicles: the default climb, none (blind_climb_mps 0), and one too fast to fly, which
+  // shows the ceiling
+  const double rates[3] = {Params{}.blind_climb_mps, 0.0, 20.0};
+  double end_gear_m[3] = {};
+  for (int k = 0; k < 3; ++k) {
+    // GIVEN a vehicle holding 0.3 m over a still deck, the back-off on an unhealthy heave filter
+    // off (so that the climb is the only one)
+    Params params;
+    params.blind_climb_mps = rates[k];
+    params.heave_backoff_after_s = 10.0;
+    Host h = host_in_tracking(18, params);
+    reach_compensation(h);
+    ASSERT_TRUE(h.run_until([&] { return h.c.telemetry().compensation_phase == 1; }, 10.0)) << events_string(h.c);
+    const Params& p = h.c.params();
+    // WHEN neither the range sensor nor the camera delivers anything for 0.6 s
+    h.camera_on = false;
+    h.range_on = false;
+    const double t_off = h.t();
+    const double ceiling = h.deck.position(t_off).z() - std::max(p.min_deck_clearance_m, p.hold_height_m) - Host::kGear;
+    double z_blind = kNaN, t_blind = kNaN;
+    while (h.t() < t_off + 0.6) {
+      h.tick();
+      EXPECT_FALSE(h.touching);
+      EXPECT_EQ(h.c.telemetry().compensation_phase, 1);
+      if (h.k % 2 != 0 || !h.c.telemetry().blind_hold) continue;  // a step, blind
+      if (std::isnan(z_blind)) {
+        z_blind = h.sp.position_ned.z();  // the first blind setpoint
+        t_blind = h.t();
+        continue;
+      }
+      // THEN the setpoint climbs at the climb rate from the first blind step until the ceiling, the
+      // back-off height over the deck as last measured (by the filter: within a few cm of the truth)
+      const double climbed = z_blind - h.sp.position_ned.z();
+      const double due = std::min(rates[k] * (h.t() - t_blind), z_blind - ceiling);
+      const bool at_ceiling = due > z_blind - ceiling - 0.05;
+      EXPECT_NEAR(climbed, due, at_ceiling ? 0.03 : 0.005) << k << " at " << h.t();
+      EXPECT_GE(h.sp.position_ned.z(), ceiling - 0.03) << h.t();
+      if (!at_ceiling) {
+        EXPECT_LE(h.sp.velocity_ff_ned.z(), -rates[k] + 1e-9);
+      }
+    }
+    ASSERT_FALSE(std::isnan(z_blind));
+    end_gear_m[k] = h.gear_height_m();
+    // WHEN the sensors are back THEN it approaches again from where it is and lands, with no retry
+    h.camera_on = true;
+    h.range_on = true;
+    ASSERT_TRUE(h.run_until_state(LandingState::Landed, 30.0)) << events_string(h.c);
+    EXPECT_EQ(h.c.retries(), 0);
+    EXPECT_EQ(h.bad_setpoints, 0);
+  }
+  // by the end of the gap the default has climbed 0.2 m or more (0.5 m/s for 0.5 s, flown by this
+  // host's ideal autopilot), without the climb it holds, the fast climb stops at the ceiling
+  EXPECT_GT(rates[0], 0.0);
+  EXPECT_GT(end_gear_m[0], end_gear_m[1] + rates[0] * 0.4) << end_gear_m[0] << " " << end_gear_m[1];
+  EXPECT_NEAR(end_gear_m[1], Params{}.hold_height_m, 0.03);
+  EXPECT_NEAR(end_gear_m[2], std::max(Params{}.min_deck_clearance_m, Params{}.hold_height_m), 0.1);
+}
+
 TEST(LandingControllerScenario, ARangeGapInCompensationIsBridgedByTheWavePrediction) {
   double max_error_m[2] = {0.0, 0.0};
   bool touched[2] = {false, false};
