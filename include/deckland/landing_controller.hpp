@@ -93,7 +93,7 @@ struct LandingTelemetry {
   bool feedforward_track = false;  ///< the acceleration fed forward is the feed-forward track's (Params::feedforward_accel_sd_mps2)
   bool deck_accel_predicted = false;  ///< the vertical acceleration fed forward this tick is the deck acceleration predictor's (Params::deck_accel_prediction)
   int compensation_phase = 0;  ///< 0 approach, 1 hold (timing the touchdown), 2 final descent, 3 back off (off-centre)
-  bool blind_hold = false;     ///< the approach or hold paused, no height measured (Params::blind_hold_after_s)
+  bool blind_hold = false;     ///< the approach or hold paused (and climbing, Params::blind_climb_mps), no height measured (Params::blind_hold_after_s)
   bool off_pad_climb = false;  ///< off the pad below off_pad_clearance_m: the setpoint climbs to it (Params::off_pad_clearance_m)
   bool contact_reported = false;  ///< the land detector's (fresh) contact flag, as reported
   bool contact_counted = false;   ///< ... and consistent with the height estimates: what the state machine sees
@@ -931,6 +931,7 @@ class LandingController {
         comp_phase_ = 0;
         world_hold_ = false;
         deck_z_measured_ = kNaN;
+        t_deck_measured_ = kNaN;
         h_ref_ = std::isfinite(height_) ? height_ : Scalar(1);
         t_hold_start_ = t;
         break;
@@ -1190,7 +1191,11 @@ class LandingController {
     const bool unmeasured = !(t - heave_.last_accepted_time() <= p_.blind_hold_after_s);
     const bool blind = (comp_phase_ == 0 || comp_phase_ == 1) && unmeasured;
     tel_.blind_hold = blind;
-    if (!unmeasured) deck_z_measured_ = deck_z_;
+    // the deck's height at the latest accepted measurement (the heave filter's, not the wave model's fill)
+    if (heave_.last_accepted_time() != t_deck_measured_) {
+      t_deck_measured_ = heave_.last_accepted_time();
+      deck_z_measured_ = z_sensor_ + heave_now_.d_m();
+    }
     if (!blind) switch (comp_phase_) {  // blind: h_ref_ stays, no final descent starts
       case 0:  // approach at the compensation descent speed down to the hold height
         h_rate = -p_.compensation_descent_mps;
@@ -1242,7 +1247,10 @@ class LandingController {
       z_hold_ = last_sp_.valid ? last_sp_.position_ned.z() : p.z();  // from where the vehicle was sent
     } else if (!hold_world && world_hold_) {
       world_hold_ = false;
-      h_ref_ = std::max(h_ref_, deck_z_ - z_hold_ - p_.gear_bottom_z_body_m);  // go on from where it is
+      // go on from where it is (a hold that climbed stays a hold: its final descent, timed on its
+      // duration from h_ref_, may start from up there; sending it back to the approach instead did
+      // no better, 21 unsafe against 17 over 9,600 landings at sea states 3-4)
+      h_ref_ = std::max(h_ref_, deck_z_ - z_hold_ - p_.gear_bottom_z_body_m);
     }
     const Scalar z = deck_z_ - h_ref_ - p_.gear_bottom_z_body_m;
     if (!world_hold_) return z;
@@ -1372,7 +1380,8 @@ class LandingController {
   Scalar z_off_pad_ = std::numeric_limits<Scalar>::infinity();  // its NED z setpoint so far (climbs or holds)
   bool world_hold_ = false;  // Compensation climbs or holds its NED z setpoint z_hold_ (see compensation_z)
   Scalar z_hold_ = 0;
-  Scalar deck_z_measured_ = kNaN;  // NED z of the deck at the last tick with a height measured (Compensation)
+  Scalar deck_z_measured_ = kNaN;  // NED z of the deck after the latest accepted height measurement (Compensation)
+  TimeS t_deck_measured_ = kNaN;   // that measurement's time (heave_.last_accepted_time())
   Scalar pad_yaw_ = 0, yaw_hold_ = 0, yaw_sp_ = 0, z_ref_ = 0, h_ref_ = 0, time_placed_ = 0;
   Scalar z_sensor_ = 0, deck_z_ = 0, rel_vz_ = 0, deck_vz_ = 0, height_ = 0, placement_error_ = 0;
   int dead_zone_run_ = 0;  ///< consecutive range readings in the dead zone

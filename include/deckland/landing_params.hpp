@@ -227,9 +227,13 @@ struct LandingParams {
   /// The approach goes on with the first accepted measurement (no back-off, no retry). A 30 Hz range
   /// sensor leaves 33 ms between readings: 0.1 s is three readings missed or rejected. Infinity: off.
   Scalar blind_hold_after_s = Scalar(0.1);
-  /// m/s: while nothing measures the height in Compensation's approach, hold or back-off (as for
-  /// blind_hold_after_s), the setpoint also climbs in the world frame at this rate, up to the
-  /// back-off height (max(min_deck_clearance_m, hold_height_m)) over the deck as last measured.
+  /// m/s: while nothing measures the height in Compensation's approach, hold or back-off (no
+  /// measurement accepted for blind_hold_after_s; infinity there turns this off too), the setpoint
+  /// also climbs in the world frame at this rate, up to the back-off height (max(min_deck_clearance_m,
+  /// hold_height_m)) over the deck as the heave filter had it after its latest accepted measurement
+  /// (the ceiling bounds the climb; following a rising deck estimate up may still go higher). Nothing
+  /// climbs before the first measurement in Compensation. Measured again, the approach or hold goes
+  /// on from the height it climbed to (a hold's final descent may start from there). At most 100.
   /// The range sensor goes quiet exactly when the vehicle tilts after a swaying pad over a pitching
   /// deck (incidence dropouts), and at the hold height no tag is in view: at sea states 3-4 the deck
   /// turned from falling to rising at 1-1.6 m/s inside such gaps of 0.3-0.7 s and met a vehicle

@@ -1947,7 +1947,7 @@ TEST(LandingControllerScenario, WithNoHeightMeasuredTheSetpointClimbsAwayFromThe
   // three vehicles: the default climb, none (blind_climb_mps 0), and one too fast to fly, which
   // shows the ceiling
   const double rates[3] = {Params{}.blind_climb_mps, 0.0, 20.0};
-  double end_gear_m[3] = {};
+  double end_gear_m[3] = {}, end_above_ceiling_m[3] = {};
   for (int k = 0; k < 3; ++k) {
     // GIVEN a vehicle holding 0.3 m over a still deck, the back-off on an unhealthy heave filter
     // off (so that the climb is the only one)
@@ -1987,7 +1987,8 @@ TEST(LandingControllerScenario, WithNoHeightMeasuredTheSetpointClimbsAwayFromThe
     }
     ASSERT_FALSE(std::isnan(z_blind));
     end_gear_m[k] = h.gear_height_m();
-    // WHEN the sensors are back THEN it approaches again from where it is and lands, with no retry
+    end_above_ceiling_m[k] = h.sp.position_ned.z() - ceiling;
+    // WHEN the sensors are back THEN it goes on from where it is and lands, with no retry
     h.camera_on = true;
     h.range_on = true;
     ASSERT_TRUE(h.run_until_state(LandingState::Landed, 30.0)) << events_string(h.c);
@@ -1999,7 +2000,8 @@ TEST(LandingControllerScenario, WithNoHeightMeasuredTheSetpointClimbsAwayFromThe
   EXPECT_GT(rates[0], 0.0);
   EXPECT_GT(end_gear_m[0], end_gear_m[1] + rates[0] * 0.4) << end_gear_m[0] << " " << end_gear_m[1];
   EXPECT_NEAR(end_gear_m[1], Params{}.hold_height_m, 0.03);
-  EXPECT_NEAR(end_gear_m[2], std::max(Params{}.min_deck_clearance_m, Params{}.hold_height_m), 0.1);
+  EXPECT_NEAR(end_above_ceiling_m[2], 0.0, 0.03);
+  EXPECT_GT(end_gear_m[2], end_gear_m[0]);
 }
 
 TEST(LandingControllerScenario, ARangeGapInCompensationIsBridgedByTheWavePrediction) {
