@@ -1187,7 +1187,8 @@ class LandingController {
     // position that is only predicted
     if (comp_phase_ == 2 && !vision_fresh) comp_phase_ = 3;
     // blind (no height measurement of any kind for blind_hold_after_s) in the approach or the hold:
-    // pause there, holding the world height (below), until the next accepted measurement
+    // pause there, holding the world height and climbing at blind_climb_mps (below), until the next
+    // accepted measurement
     const bool unmeasured = !(t - heave_.last_accepted_time() <= p_.blind_hold_after_s);
     const bool blind = (comp_phase_ == 0 || comp_phase_ == 1) && unmeasured;
     tel_.blind_hold = blind;
