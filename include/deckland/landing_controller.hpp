@@ -124,6 +124,8 @@ class LandingController {
   static constexpr double kMaxFutureStampS = 0.5;
   /// s: a coasting pad position moves from the track's extrapolation to the sway prediction over this long.
   static constexpr double kSwayBlendS = 0.4;
+  /// s: a coasting pad lets the track's last velocity about its mean drift decay over this time constant.
+  static constexpr double kCoastDecayS = 0.4;
   /// A predicted sway is held within this many of the sway's own sds (plus 5 cm) of its mean.
   static constexpr double kSwayMaxSd = 3.0;
   /// m and s: a track update more than kSwayGateM from the sway models' prediction, at most
@@ -776,9 +778,17 @@ class LandingController {
       const bool coasting = p_.velocity_feedforward && v_mean_ok_ && t > t_pred;
       Vec2<Scalar> sway_xy = Vec2<Scalar>::Zero(), sway_v = Vec2<Scalar>::Zero();
       Scalar w_sway = Scalar(0);  // the weight of the sway prediction in the coast (0: sway_xy, sway_v unused)
+      // The coast past max_pad_extrapolation_s: the mean velocity, plus the track's last velocity about
+      // it decaying over kCoastDecayS, so that the velocity fed forward is continuous where the coast
+      // starts (a step from the track's velocity to the mean drift, 0.8-1.3 m/s at sea state 4, had the
+      // vehicle brake under a pad still swaying away from it: seven of eight missed pads at sea state 4).
+      const Scalar s_coast = coasting ? Scalar(t_follow - t_pred) : Scalar(0);
+      const Scalar decay = std::exp(-s_coast / Scalar(kCoastDecayS));
+      const Vec2<Scalar> dv_coast = v_track.allFinite() ? Vec2<Scalar>(v_track - pad_v_mean_) : Vec2<Scalar>::Zero();
+      const Vec2<Scalar> v_coast = pad_v_mean_ + decay * dv_coast;
       if (p_.latency_compensation) {
         pad_xy_ = pad_.position_at(t_pred);
-        if (coasting) pad_xy_ += Scalar(t_follow - t_pred) * pad_v_mean_;
+        if (coasting) pad_xy_ += s_coast * pad_v_mean_ + Scalar(kCoastDecayS) * (Scalar(1) - decay) * dv_coast;
         // past max_pad_extrapolation_s the wave model of the pad's sway takes over the coast (blended in over
         // kSwayBlendS): at sea state 4 its 1-s prediction is 0.16 m off, the track's coast 0.24 m, at 2 s 0.23 m
         // against 0.53 m (deckland-deck-prediction --sway)
@@ -797,8 +807,8 @@ class LandingController {
       const bool ff = p_.velocity_feedforward && v_known;
       pad_v_ = !ff                    ? Vec2<Scalar>::Zero()
                : !coasting            ? v_track
-               : w_sway > Scalar(0)   ? Vec2<Scalar>(pad_v_mean_ + w_sway * (sway_v - pad_v_mean_))
-                                      : pad_v_mean_;
+               : w_sway > Scalar(0)   ? Vec2<Scalar>(v_coast + w_sway * (sway_v - v_coast))
+                                      : v_coast;
       tel_.feedforward_track = ff && !coasting && feedforward_track_current();
       pad_a_ = !ff || coasting          ? Vec2<Scalar>::Zero()
                : tel_.feedforward_track ? pad_ff_.acceleration_at(t_pred)
@@ -1181,7 +1191,13 @@ class LandingController {
     const bool heave_measured = snap_.height_measured;
     if (comp_phase_ != 3 && have_meas_ && e_xy_.norm() > p_.fsm.compensation_lost_radius_m) comp_phase_ = 3;
     const bool heave_backoff = heave_unhealthy_s_ > p_.heave_backoff_after_s;
-    if ((comp_phase_ == 0 || comp_phase_ == 1) && (!vision_fresh || heave_backoff)) comp_phase_ = 3;
+    // the approach and the hold also back off on a pad that is only predicted (no frame for
+    // max_pad_extrapolation_s: the coast), and a back-off approaches again only on a tracked one. Low over
+    // the deck a pad swaying out of the camera's view (+-0.27 x +-0.20 m at the hold height) is not followed
+    // closely enough to be found again, and the deck rose into the vehicle beside it: most of the missed
+    // pads at sea state 4 (backing off at vision_stale_s instead: 13 unsafe against 6 in 4,800 landings)
+    const bool pad_tracked = snap_.vision_age_s <= double(p_.max_pad_extrapolation_s);
+    if ((comp_phase_ == 0 || comp_phase_ == 1) && (!pad_tracked || heave_backoff)) comp_phase_ = 3;
     // in the final descent stale vision backs off too: a gear that has not met the deck by then is
     // hovering over a height estimate carried through the range sensor's blind zone, and over a pad
     // position that is only predicted
@@ -1217,7 +1233,7 @@ class LandingController {
       case 3:  // back off: climb while re-centring, then approach again
         h_rate = h_ref_ < backoff_height ? p_.backoff_climb_mps : Scalar(0);
         h_ceiling = std::max(h_ref_, backoff_height);
-        if (vision_fresh && heave_measured && have_meas_ && e_xy_.norm() <= p_.fsm.compensation_radius_m)
+        if (pad_tracked && heave_measured && have_meas_ && e_xy_.norm() <= p_.fsm.compensation_radius_m)
           comp_phase_ = 0;
         break;
       default:  // final descent through the blind zone, until contact

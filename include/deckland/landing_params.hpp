@@ -262,7 +262,9 @@ struct LandingParams {
   /// EKF's position error is smooth: it changes by ~1 cm per second).
   Scalar vehicle_position_sd_m = Scalar(0.005);
   /// s, the pad's track is extrapolated at most this far past its last
-  /// measurement for control (beyond, the pad is held where it was last predicted).
+  /// measurement for control (beyond, the pad coasts: max_pad_follow_s, sway_prediction). In
+  /// Compensation's approach and hold a pad coasting this long backs off (climbs to the back-off
+  /// height, min_deck_clearance_m) until it is tracked again.
   Scalar max_pad_extrapolation_s = Scalar(0.6);
   /// s, past that the track goes on at its mean velocity (below) until this long after the last
   /// measurement, and that velocity is fed forward: a vessel under way does not stop when the camera

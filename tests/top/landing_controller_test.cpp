@@ -1001,6 +1001,42 @@ TEST(LandingControllerScenario, TheAccelerationFedForwardFollowsTheSwayWithoutLa
   EXPECT_LT(agile, 0.6 * truth);
 }
 
+TEST(LandingControllerScenario, WhereTheCoastStartsTheVelocityFedForwardHasNoStep) {
+  // GIVEN a swaying pad (0.47 m/s of sway speed at its peak) tracked from 6 m
+  Host h = host_tracking_a_swaying_pad(Params());
+  ASSERT_EQ(h.c.state(), LandingState::Tracking);
+  // WHEN the camera stops delivering frames as the pad passes through its sway's fastest point
+  ASSERT_TRUE(h.run_until([&] { return h.deck.velocity(h.t()).x() > 0.45; }, h.deck.sway_period_s + 0.1));
+  h.camera_on = false;
+  const double t_off = h.t();
+  const double t_coast = t_off + h.c.params().max_pad_extrapolation_s;
+  // THEN through the track's extrapolation and into the coast (max_pad_extrapolation_s on), the velocity
+  // fed forward changes between 20-ms ticks by no more than a swaying pad's velocity does (0.74 m/s^2 x
+  // 0.02 s = 0.015 m/s; measured 0.03, the sway blend coming in; before 2026-12-22 it stepped by the track's
+  // velocity about the mean drift, 0.62 m/s here), and the vehicle is still tracking
+  double worst_step = 0.0, worst_step_t = 0.0;
+  bool coasted = false;
+  Vec2<double> v_prev = h.sp.velocity_ff_ned.head<2>();
+  ASSERT_TRUE(v_prev.allFinite());
+  while (h.t() < t_coast + 0.35) {
+    h.run(0.02);
+    ASSERT_EQ(h.c.state(), LandingState::Tracking) << "t " << h.t() - t_off;
+    const Vec2<double> v = h.sp.velocity_ff_ned.head<2>();
+    ASSERT_TRUE(v.allFinite()) << "t " << h.t() - t_off;
+    if ((v - v_prev).norm() > worst_step) {
+      worst_step = (v - v_prev).norm();
+      worst_step_t = h.t() - t_off;
+    }
+    v_prev = v;
+    coasted = coasted || h.t() > h.c.telemetry().last_pad_measurement_t + h.c.params().max_pad_extrapolation_s;
+  }
+  std::printf("  largest tick-to-tick change of the velocity fed forward: %.3f m/s at %.2f s after the last frame\n",
+              worst_step, worst_step_t);
+  EXPECT_TRUE(coasted);
+  EXPECT_LT(worst_step, 0.05) << "at " << worst_step_t << " s";
+  EXPECT_EQ(h.bad_setpoints, 0);
+}
+
 TEST(LandingControllerScenario, AfterATrackRestartTheFeedForwardTrackWaitsItsCorrelationTime) {
   // GIVEN a swaying pad tracked from 6 m, the acceleration fed forward from the feed-forward track
   Host h = host_tracking_a_swaying_pad(Params());
@@ -1860,12 +1896,13 @@ TEST(LandingControllerScenario, AVisionDropoutInCompensationBacksOffAndLandsWith
   h.camera_on = false;
   const double t_off = h.t();
   bool backed_off = false, final_descent = false;
-  double z_sp_backoff = kInf, max_descent_m = 0.0, min_gear = kInf;
+  double z_sp_backoff = kInf, max_descent_m = 0.0, min_gear = kInf, backoff_age_s = kNaN;
   while (h.t() < t_off + 2.0) {
     h.tick();
     const auto& tel = h.c.telemetry();
     EXPECT_EQ(h.c.state(), LandingState::Compensation) << events_string(h.c);
     if (tel.compensation_phase == 2) final_descent = true;
+    if (tel.compensation_phase == 3 && !backed_off) backoff_age_s = h.t() - h.t_vision;
     if (tel.compensation_phase == 3) {
       // while backing off the setpoint never goes down (NED z never grows)
       if (backed_off) max_descent_m = std::max(max_descent_m, h.sp.position_ned.z() - z_sp_backoff);
@@ -1875,9 +1912,13 @@ TEST(LandingControllerScenario, AVisionDropoutInCompensationBacksOffAndLandsWith
     if (h.t() > t_off + 1.8) min_gear = std::min(min_gear, h.gear_height_m());
     EXPECT_FALSE(h.touching);
   }
-  // THEN once the vision was stale it backed off (no final descent on a coasting pad estimate),
-  // climbing or holding, clear of the deck, with no retry used
+  // THEN once the pad was only predicted (no frame for max_pad_extrapolation_s, well before
+  // vision_stale_s) it backed off (no final descent on a coasting pad estimate), climbing or
+  // holding, clear of the deck, with no retry used
   EXPECT_TRUE(backed_off);
+  EXPECT_GT(backoff_age_s, params.max_pad_extrapolation_s);
+  EXPECT_LE(backoff_age_s, params.max_pad_extrapolation_s + 0.03);
+  EXPECT_LT(backoff_age_s, params.fsm.vision_stale_s);
   EXPECT_FALSE(final_descent);
   EXPECT_LE(max_descent_m, 1e-9);
   EXPECT_GT(min_gear, params.hold_height_m + 0.2);
@@ -1958,13 +1999,14 @@ TEST(LandingControllerScenario, WithNoHeightMeasuredTheSetpointClimbsAwayFromThe
     reach_compensation(h);
     ASSERT_TRUE(h.run_until([&] { return h.c.telemetry().compensation_phase == 1; }, 10.0)) << events_string(h.c);
     const Params& p = h.c.params();
-    // WHEN neither the range sensor nor the camera delivers anything for 0.6 s
+    // WHEN neither the range sensor nor the camera delivers anything for 0.5 s (less than
+    // max_pad_extrapolation_s, past which a pad only predicted backs off)
     h.camera_on = false;
     h.range_on = false;
     const double t_off = h.t();
     const double ceiling = h.deck.position(t_off).z() - std::max(p.min_deck_clearance_m, p.hold_height_m) - Host::kGear;
     double z_blind = kNaN, t_blind = kNaN;
-    while (h.t() < t_off + 0.6) {
+    while (h.t() < t_off + 0.5) {
       h.tick();
       EXPECT_FALSE(h.touching);
       EXPECT_EQ(h.c.telemetry().compensation_phase, 1);
@@ -1995,10 +2037,11 @@ TEST(LandingControllerScenario, WithNoHeightMeasuredTheSetpointClimbsAwayFromThe
     EXPECT_EQ(h.c.retries(), 0);
     EXPECT_EQ(h.bad_setpoints, 0);
   }
-  // by the end of the gap the default has climbed 0.2 m or more (0.5 m/s for 0.5 s, flown by this
-  // host's ideal autopilot), without the climb it holds, the fast climb stops at the ceiling
+  // by the end of the gap the default has climbed 0.15 m or more (0.5 m/s for the 0.4 s of the gap
+  // past blind_hold_after_s, flown by this host's ideal autopilot: 0.19 m measured), without the climb
+  // it holds, the fast climb stops at the ceiling
   EXPECT_GT(rates[0], 0.0);
-  EXPECT_GT(end_gear_m[0], end_gear_m[1] + rates[0] * 0.4) << end_gear_m[0] << " " << end_gear_m[1];
+  EXPECT_GT(end_gear_m[0], end_gear_m[1] + rates[0] * 0.3) << end_gear_m[0] << " " << end_gear_m[1];
   EXPECT_NEAR(end_gear_m[1], Params{}.hold_height_m, 0.03);
   EXPECT_NEAR(end_above_ceiling_m[2], 0.0, 0.03);
   EXPECT_GT(end_gear_m[2], end_gear_m[0]);
