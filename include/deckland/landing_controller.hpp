@@ -767,7 +767,8 @@ class LandingController {
     tel_.feedforward_track = false;
     const Vec2<Scalar> p_xy = now_.p_world_m.template head<2>();
     if (have_meas_) {
-      // the Singer track up to max_pad_extrapolation_s, then its mean velocity up to max_pad_follow_s
+      // the Singer track up to max_pad_extrapolation_s, then the coast up to max_pad_follow_s: its mean
+      // velocity plus the track's last velocity about it, decaying, blended into the sway prediction
       const TimeS t_last = pad_.last_update_s();
       const TimeS t_pred = std::min(t, t_last + double(p_.max_pad_extrapolation_s));
       const TimeS t_follow = std::min(t, t_last + double(p_.max_pad_follow_s));
@@ -784,7 +785,9 @@ class LandingController {
       // vehicle brake under a pad still swaying away from it: seven of eight missed pads at sea state 4).
       const Scalar s_coast = coasting ? Scalar(t_follow - t_pred) : Scalar(0);
       const Scalar decay = std::exp(-s_coast / Scalar(kCoastDecayS));
-      const Vec2<Scalar> dv_coast = v_track.allFinite() ? Vec2<Scalar>(v_track - pad_v_mean_) : Vec2<Scalar>::Zero();
+      // (a velocity the track does not know, a restart's, is not carried into the coast)
+      const bool v_trusted = sd_v < p_.feedforward_max_velocity_sd_mps && v_track.allFinite();
+      const Vec2<Scalar> dv_coast = v_trusted ? Vec2<Scalar>(v_track - pad_v_mean_) : Vec2<Scalar>::Zero();
       const Vec2<Scalar> v_coast = pad_v_mean_ + decay * dv_coast;
       if (p_.latency_compensation) {
         pad_xy_ = pad_.position_at(t_pred);
@@ -1183,8 +1186,8 @@ class LandingController {
     Scalar h_rate = Scalar(0);
     const Scalar backoff_height = std::max(p_.min_deck_clearance_m, p_.hold_height_m);
     Scalar h_ceiling = std::numeric_limits<Scalar>::infinity();
-    // back off (phase 3): off-centre at any phase; before the final descent also on stale vision (the
-    // pad followed on its prediction) or on an unhealthy heave filter (the deck followed on its prediction)
+    // back off (phase 3): off-centre at any phase; before the final descent also on a coasting pad (the
+    // pad followed on its prediction, below) or on an unhealthy heave filter (the deck followed on its prediction)
     // (this tick's snapshot holds both: vision_age_s = t - t_last_vision_; height_measured = heave_ok_ &&
     // heave_.healthy(t), and heave_ok_ holds here)
     const bool vision_fresh = snap_.vision_age_s <= p_.fsm.vision_stale_s;
@@ -1196,7 +1199,8 @@ class LandingController {
     // the deck a pad swaying out of the camera's view (+-0.27 x +-0.20 m at the hold height) is not followed
     // closely enough to be found again, and the deck rose into the vehicle beside it: most of the missed
     // pads at sea state 4 (backing off at vision_stale_s instead: 13 unsafe against 6 in 4,800 landings)
-    const bool pad_tracked = snap_.vision_age_s <= double(p_.max_pad_extrapolation_s);
+    const bool pad_tracked =
+        snap_.vision_age_s <= std::min(double(p_.max_pad_extrapolation_s), p_.fsm.vision_stale_s);
     if ((comp_phase_ == 0 || comp_phase_ == 1) && (!pad_tracked || heave_backoff)) comp_phase_ = 3;
     // in the final descent stale vision backs off too: a gear that has not met the deck by then is
     // hovering over a height estimate carried through the range sensor's blind zone, and over a pad

@@ -214,7 +214,8 @@ struct LandingParams {
   /// Infinity: off.
   Scalar off_pad_vision_age_s = Scalar(1.0);
   /// s: the heave filter unhealthy this long in Compensation, before the final descent, backs off
-  /// too (on stale vision it backs off once vision is stale, fsm.vision_stale_s). Shorter gaps
+  /// too (on vision it backs off in the approach and hold once the pad coasts, max_pad_extrapolation_s,
+  /// and in the final descent once vision is stale, fsm.vision_stale_s). Shorter gaps
   /// between accepted range readings are common over a tilting deck and are ridden through.
   /// 0.25 s: in the all-faults campaign (5,000 landings) 0.5 s let 19 landings end unsafely, 0.25 s 11
   /// (the deck at sea state 3 turns from falling to rising at 1 m/s within half a second).
@@ -263,11 +264,14 @@ struct LandingParams {
   Scalar vehicle_position_sd_m = Scalar(0.005);
   /// s, the pad's track is extrapolated at most this far past its last
   /// measurement for control (beyond, the pad coasts: max_pad_follow_s, sway_prediction). In
-  /// Compensation's approach and hold a pad coasting this long backs off (climbs to the back-off
-  /// height, min_deck_clearance_m) until it is tracked again.
+  /// Compensation's approach and hold a pad coasting this long (or fsm.vision_stale_s, if shorter)
+  /// backs off (climbs to the back-off height, max(min_deck_clearance_m, hold_height_m)) until it is
+  /// tracked again, the heave filter measuring and the vehicle centred.
   Scalar max_pad_extrapolation_s = Scalar(0.6);
-  /// s, past that the track goes on at its mean velocity (below) until this long after the last
-  /// measurement, and that velocity is fed forward: a vessel under way does not stop when the camera
+  /// s, past that the track goes on at its mean velocity (below), plus the track's last velocity about
+  /// it decaying over 0.4 s (no step where the coast starts) and blended into the sway prediction
+  /// (sway_prediction), until this long after the last measurement, and that velocity is fed
+  /// forward: a vessel under way does not stop when the camera
   /// loses the pad (holding a world position there let the roll-bar run into the vehicle at 2 m/s of
   /// transit). Beyond it the pad is held where it was last predicted.
   Scalar max_pad_follow_s = Scalar(3.0);

@@ -1002,7 +1002,7 @@ TEST(LandingControllerScenario, TheAccelerationFedForwardFollowsTheSwayWithoutLa
 }
 
 TEST(LandingControllerScenario, WhereTheCoastStartsTheVelocityFedForwardHasNoStep) {
-  // GIVEN a swaying pad (0.47 m/s of sway speed at its peak) tracked from 6 m
+  // GIVEN a swaying pad (0.47 m/s of sway speed along x at its peak) tracked from 6 m
   Host h = host_tracking_a_swaying_pad(Params());
   ASSERT_EQ(h.c.state(), LandingState::Tracking);
   // WHEN the camera stops delivering frames as the pad passes through its sway's fastest point
@@ -1011,9 +1011,11 @@ TEST(LandingControllerScenario, WhereTheCoastStartsTheVelocityFedForwardHasNoSte
   const double t_off = h.t();
   const double t_coast = t_off + h.c.params().max_pad_extrapolation_s;
   // THEN through the track's extrapolation and into the coast (max_pad_extrapolation_s on), the velocity
-  // fed forward changes between 20-ms ticks by no more than a swaying pad's velocity does (0.74 m/s^2 x
-  // 0.02 s = 0.015 m/s; measured 0.03, the sway blend coming in; before 2026-12-22 it stepped by the track's
-  // velocity about the mean drift, 0.62 m/s here), and the vehicle is still tracking
+  // fed forward changes between 20-ms ticks by less than 0.05 m/s: the pad's own sway changes it by up to
+  // 0.74 m/s^2 x 0.02 s = 0.015 m/s, the coast's decay of the track's velocity about the mean drift by
+  // dv (1 - exp(-0.02 s / kCoastDecayS)) on its first tick, 0.62 x 0.049 = 0.03 m/s measured here (a
+  // kCoastDecayS under ~0.25 s would fail this); before 2026-12-22 the coast stepped by all of dv,
+  // 0.62 m/s. And the vehicle is still tracking
   double worst_step = 0.0, worst_step_t = 0.0;
   bool coasted = false;
   Vec2<double> v_prev = h.sp.velocity_ff_ned.head<2>();

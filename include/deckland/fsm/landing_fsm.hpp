@@ -130,7 +130,8 @@ struct FsmParams {
   /// (climbs to its deck clearance on the predicted deck); paper() sets 0.5.
   double lost_debounce_s = 2.0;
   /// s, vision stale this long in Compensation = pad lost (other states: vision_stale_s). deckland
-  /// backs off once vision is stale (vision_stale_s), following the predicted pad, and approaches again
+  /// backs off once vision is stale (vision_stale_s; in the approach and hold already once the pad
+  /// coasts, LandingParams::max_pad_extrapolation_s), following the predicted pad, and approaches again
   /// when it is back; paper() sets vision_stale_s (no back-off: stale is pad lost).
   double compensation_coast_s = 3.0;
   /// s, off-centre (beyond compensation_lost_radius_m) this long in Compensation = pad lost. deckland
