@@ -773,8 +773,9 @@ class LandingController {
       const TimeS t_pred = std::min(t, t_last + double(p_.max_pad_extrapolation_s));
       const TimeS t_follow = std::min(t, t_last + double(p_.max_pad_follow_s));
       const Scalar sd_v = std::sqrt(std::max(pad_.covariance()(2, 2), pad_.covariance()(3, 3)));
+      const bool v_sd_ok = sd_v < p_.feedforward_max_velocity_sd_mps;  // the track knows its velocity
       const Vec2<Scalar> v_track = pad_.velocity_at(t_pred);
-      if (t <= t_pred && sd_v < p_.feedforward_max_velocity_sd_mps) update_pad_mean_velocity(t, v_track);
+      if (t <= t_pred && v_sd_ok) update_pad_mean_velocity(t, v_track);
       feed_sway(t_last);
       const bool coasting = p_.velocity_feedforward && v_mean_ok_ && t > t_pred;
       Vec2<Scalar> sway_xy = Vec2<Scalar>::Zero(), sway_v = Vec2<Scalar>::Zero();
@@ -784,9 +785,9 @@ class LandingController {
       // starts (a step from the track's velocity to the mean drift, 0.8-1.3 m/s at sea state 4, had the
       // vehicle brake under a pad still swaying away from it: seven of eight missed pads at sea state 4).
       const Scalar s_coast = coasting ? Scalar(t_follow - t_pred) : Scalar(0);
-      const Scalar decay = std::exp(-s_coast / Scalar(kCoastDecayS));
+      const Scalar decay = coasting ? Scalar(std::exp(-s_coast / Scalar(kCoastDecayS))) : Scalar(1);
       // (a velocity the track does not know, a restart's, is not carried into the coast)
-      const bool v_trusted = sd_v < p_.feedforward_max_velocity_sd_mps && v_track.allFinite();
+      const bool v_trusted = v_sd_ok && v_track.allFinite();
       const Vec2<Scalar> dv_coast = v_trusted ? Vec2<Scalar>(v_track - pad_v_mean_) : Vec2<Scalar>::Zero();
       const Vec2<Scalar> v_coast = pad_v_mean_ + decay * dv_coast;
       if (p_.latency_compensation) {
@@ -806,7 +807,7 @@ class LandingController {
         pad_xy_ = p_xy + meas_.e_world_m.template head<2>();
         pad_yaw_ = meas_.pad_yaw_rad;
       }
-      const bool v_known = sd_v < p_.feedforward_max_velocity_sd_mps && t - t_last <= double(p_.max_pad_follow_s);
+      const bool v_known = v_sd_ok && t - t_last <= double(p_.max_pad_follow_s);
       const bool ff = p_.velocity_feedforward && v_known;
       pad_v_ = !ff                    ? Vec2<Scalar>::Zero()
                : !coasting            ? v_track
