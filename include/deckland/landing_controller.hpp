@@ -71,6 +71,29 @@ struct Setpoint {
   Status status = Status::NotInitialized;  ///< Ok, or why the step could not use its inputs
 };
 
+/// Why Compensation is backing off (LandingTelemetry::backoff_reason): the rule that started the
+/// back-off it is in (compensation phase 3), held until it approaches again; None in any other phase.
+enum class BackoffReason : std::uint8_t {
+  None = 0,        ///< not backing off
+  OffPad,          ///< off the pad low over the deck (Params::off_pad_radius_m, off_pad_vision_age_s)
+  OffCentre,       ///< horizontal error beyond fsm.compensation_lost_radius_m
+  PadCoasting,     ///< approach or hold: no frame for min(Params::max_pad_extrapolation_s, fsm.vision_stale_s)
+  HeaveUnhealthy,  ///< approach or hold: the heave filter unhealthy for Params::heave_backoff_after_s
+  VisionStale,     ///< final descent: no frame for fsm.vision_stale_s
+};
+
+[[nodiscard]] constexpr const char* to_string(BackoffReason r) noexcept {
+  switch (r) {
+    case BackoffReason::None: return "none";
+    case BackoffReason::OffPad: return "off_pad";
+    case BackoffReason::OffCentre: return "off_centre";
+    case BackoffReason::PadCoasting: return "pad_coasting";
+    case BackoffReason::HeaveUnhealthy: return "heave_unhealthy";
+    case BackoffReason::VisionStale: return "vision_stale";
+  }
+  return "unknown";
+}
+
 /// Estimates a host may log or display (NaN = unknown).
 template <typename Scalar_ = double>
 struct LandingTelemetry {
@@ -92,7 +115,10 @@ struct LandingTelemetry {
   bool sway_coasting = false;           ///< the pad position is (partly) the sway prediction this tick
   bool feedforward_track = false;  ///< the acceleration fed forward is the feed-forward track's (Params::feedforward_accel_sd_mps2)
   bool deck_accel_predicted = false;  ///< the vertical acceleration fed forward this tick is the deck acceleration predictor's (Params::deck_accel_prediction)
-  int compensation_phase = 0;  ///< 0 approach, 1 hold (timing the touchdown), 2 final descent, 3 back off (off-centre)
+  /// 0 approach, 1 hold (timing the touchdown), 2 final descent, 3 back off: the phase the previous
+  /// step's setpoint left (this step's setpoint may have moved on)
+  int compensation_phase = 0;
+  BackoffReason backoff_reason = BackoffReason::None;  ///< in phase 3 (as compensation_phase): the rule that started it
   bool blind_hold = false;     ///< the approach or hold paused (and climbing, Params::blind_climb_mps), no height measured (Params::blind_hold_after_s)
   bool off_pad_climb = false;  ///< off the pad below off_pad_clearance_m: the setpoint climbs to it (Params::off_pad_clearance_m)
   bool contact_reported = false;  ///< the land detector's (fresh) contact flag, as reported
@@ -203,6 +229,7 @@ class LandingController {
     yaw_initialised_ = false;
     tags_used_ = 0;
     comp_phase_ = 0;
+    backoff_reason_ = BackoffReason::None;
     off_pad_ = false;
     z_off_pad_ = std::numeric_limits<Scalar>::infinity();
     last_fusion_ = FusionResultT{};
@@ -838,7 +865,8 @@ class LandingController {
     tel_.tags_used = tags_used_;
     tel_.predictor_healthy = deck_.healthy();
     tel_.sway_predictor_healthy = sway_[0].healthy() && sway_[1].healthy();
-    tel_.compensation_phase = comp_phase_;
+    tel_.compensation_phase = comp_phase_;  // as the previous step's setpoint left it
+    tel_.backoff_reason = comp_phase_ == 3 ? backoff_reason_ : BackoffReason::None;
     tel_.blind_hold = false;  // compensation_z() sets it
     tel_.deck_accel_predicted = false;  // ... and this
   }
@@ -943,6 +971,7 @@ class LandingController {
         break;
       case LandingState::Compensation:
         comp_phase_ = 0;
+        backoff_reason_ = BackoffReason::None;
         world_hold_ = false;
         deck_z_measured_ = kNaN;
         t_deck_measured_ = kNaN;
@@ -1171,8 +1200,25 @@ class LandingController {
     return out.p_xy_sp_m;
   }
 
-  // Vertical in Compensation: the paper's Eqs. 5-9, or deckland's timed touchdown.
+  // Vertical in Compensation: the paper's Eqs. 5-9, or deckland's timed touchdown; the phase it leaves,
+  // and why it backs off (the next step's estimate() puts both into the telemetry).
   Scalar compensation_z(TimeS t, Scalar dt, const Vec3<Scalar>& p, Vec3<Scalar>& vff, Vec3<Scalar>& aff) noexcept {
+    const int phase_in = comp_phase_;
+    BackoffReason why = BackoffReason::None;
+    const Scalar z = compensation_z_phases(t, dt, p, vff, aff, why);
+    if (comp_phase_ != 3) backoff_reason_ = BackoffReason::None;
+    else if (phase_in != 3) backoff_reason_ = why;
+    return z;
+  }
+
+  // compensation_z(): why names the first rule that set phase 3 this tick (None if none did).
+  Scalar compensation_z_phases(TimeS t, Scalar dt, const Vec3<Scalar>& p, Vec3<Scalar>& vff, Vec3<Scalar>& aff,
+                               BackoffReason& why) noexcept {
+    why = BackoffReason::None;
+    const auto back_off = [&](BackoffReason r) {
+      comp_phase_ = 3;
+      if (why == BackoffReason::None) why = r;
+    };
     if (!heave_ok_) return last_sp_.valid ? last_sp_.position_ned.z() : p.z();
     if (!p_.deck_prediction && !p_.velocity_feedforward) {
       // Eqs. 5-9 as published: relative descent at v_rel_des, no feed-forward
@@ -1183,7 +1229,7 @@ class LandingController {
     // deckland: a height reference over the deck, tracked with the deck's velocity fed forward
     // off the pad: back off (setpoint() holds the setpoint at off_pad_clearance_m meanwhile; back
     // over the pad the back-off goes on from its own height reference, min_deck_clearance_m)
-    if (off_pad_) comp_phase_ = 3;
+    if (off_pad_) back_off(BackoffReason::OffPad);
     Scalar h_rate = Scalar(0);
     const Scalar backoff_height = std::max(p_.min_deck_clearance_m, p_.hold_height_m);
     Scalar h_ceiling = std::numeric_limits<Scalar>::infinity();
@@ -1193,7 +1239,8 @@ class LandingController {
     // heave_.healthy(t), and heave_ok_ holds here)
     const bool vision_fresh = snap_.vision_age_s <= p_.fsm.vision_stale_s;
     const bool heave_measured = snap_.height_measured;
-    if (comp_phase_ != 3 && have_meas_ && e_xy_.norm() > p_.fsm.compensation_lost_radius_m) comp_phase_ = 3;
+    if (comp_phase_ != 3 && have_meas_ && e_xy_.norm() > p_.fsm.compensation_lost_radius_m)
+      back_off(BackoffReason::OffCentre);
     const bool heave_backoff = heave_unhealthy_s_ > p_.heave_backoff_after_s;
     // the approach and the hold also back off on a pad that is only predicted (no frame for
     // max_pad_extrapolation_s: the coast), and a back-off approaches again only on a tracked one. Low over
@@ -1202,11 +1249,12 @@ class LandingController {
     // pads at sea state 4 (backing off at vision_stale_s instead: 13 unsafe against 6 in 4,800 landings)
     const bool pad_tracked =
         snap_.vision_age_s <= std::min(double(p_.max_pad_extrapolation_s), p_.fsm.vision_stale_s);
-    if ((comp_phase_ == 0 || comp_phase_ == 1) && (!pad_tracked || heave_backoff)) comp_phase_ = 3;
+    if ((comp_phase_ == 0 || comp_phase_ == 1) && (!pad_tracked || heave_backoff))
+      back_off(!pad_tracked ? BackoffReason::PadCoasting : BackoffReason::HeaveUnhealthy);
     // in the final descent stale vision backs off too: a gear that has not met the deck by then is
     // hovering over a height estimate carried through the range sensor's blind zone, and over a pad
     // position that is only predicted
-    if (comp_phase_ == 2 && !vision_fresh) comp_phase_ = 3;
+    if (comp_phase_ == 2 && !vision_fresh) back_off(BackoffReason::VisionStale);
     // blind (no height measurement of any kind for blind_hold_after_s) in the approach or the hold:
     // pause there, holding the world height and climbing at blind_climb_mps (below), until the next
     // accepted measurement
@@ -1408,6 +1456,7 @@ class LandingController {
   Scalar z_sensor_ = 0, deck_z_ = 0, rel_vz_ = 0, deck_vz_ = 0, height_ = 0, placement_error_ = 0;
   int dead_zone_run_ = 0;  ///< consecutive range readings in the dead zone
   int frames_seen_ = 0, frames_missed_ = 0, frames_centred_ = 0, retries_ = 0, tags_used_ = 0, comp_phase_ = 0;
+  BackoffReason backoff_reason_ = BackoffReason::None;
   bool seen_in_state_ = false, placed_ = false, have_vessel_fix_ = false, have_meas_ = false, contact_ = false;
   bool yaw_initialised_ = false, heave_ok_ = false, search_exhausted_ = false, at_search_height_ = false;
 };

@@ -1869,13 +1869,18 @@ TEST(LandingControllerScenario, OffCentreInCompensationBacksOffWithoutARetry) {
   h.p.x() += 0.5;
   bool backed_off = false;
   double max_sp_height = 0.0;
+  int wrong_reason = 0;
   ASSERT_TRUE(h.run_until([&] {
     const auto& tel = h.c.telemetry();
     if (tel.compensation_phase == 3) backed_off = true;
+    // (the telemetry says why, for the whole back-off, and nothing outside it)
+    if (tel.backoff_reason != (tel.compensation_phase == 3 ? BackoffReason::OffCentre : BackoffReason::None))
+      ++wrong_reason;
     if (backed_off) max_sp_height = std::max(max_sp_height, tel.deck_z_m - (h.sp.position_ned.z() + Host::kGear));
     return backed_off && tel.compensation_phase == 0;
   }, 5.0)) << events_string(h.c);
   // THEN it climbed while re-centring, in Compensation, no retry used, and approached again
+  EXPECT_EQ(wrong_reason, 0);
   EXPECT_EQ(h.c.state(), LandingState::Compensation);
   EXPECT_EQ(h.c.retries(), 0);
   EXPECT_GT(max_sp_height, hold + 0.1);
@@ -1899,11 +1904,14 @@ TEST(LandingControllerScenario, AVisionDropoutInCompensationBacksOffAndLandsWith
   const double t_off = h.t();
   bool backed_off = false, final_descent = false;
   double z_sp_backoff = kInf, max_descent_m = 0.0, min_gear = kInf, backoff_age_s = kNaN;
+  int other_reason = 0;
   while (h.t() < t_off + 2.0) {
     h.tick();
     const auto& tel = h.c.telemetry();
     EXPECT_EQ(h.c.state(), LandingState::Compensation) << events_string(h.c);
     if (tel.compensation_phase == 2) final_descent = true;
+    // (why, for all of it: the rule that started it, though off_pad_vision_age_s also holds after 1 s)
+    if (tel.compensation_phase == 3 && tel.backoff_reason != BackoffReason::PadCoasting) ++other_reason;
     if (tel.compensation_phase == 3 && !backed_off) backoff_age_s = h.t() - h.t_vision;
     if (tel.compensation_phase == 3) {
       // while backing off the setpoint never goes down (NED z never grows)
@@ -1918,6 +1926,7 @@ TEST(LandingControllerScenario, AVisionDropoutInCompensationBacksOffAndLandsWith
   // vision_stale_s) it backed off (no final descent on a coasting pad estimate), climbing or
   // holding, clear of the deck, with no retry used
   EXPECT_TRUE(backed_off);
+  EXPECT_EQ(other_reason, 0);
   EXPECT_GT(backoff_age_s, params.max_pad_extrapolation_s);
   EXPECT_LE(backoff_age_s, params.max_pad_extrapolation_s + 0.03);
   EXPECT_LT(backoff_age_s, params.fsm.vision_stale_s);
@@ -1930,6 +1939,52 @@ TEST(LandingControllerScenario, AVisionDropoutInCompensationBacksOffAndLandsWith
   ASSERT_TRUE(h.run_until_state(LandingState::Landed, 30.0)) << events_string(h.c);
   EXPECT_EQ(h.c.retries(), 0);
   EXPECT_EQ(h.bad_setpoints, 0);
+}
+
+TEST(LandingControllerScenario, ARangeSensorSilentInTheHoldBacksOffOnTheHeaveFilterAndSaysSo) {
+  // GIVEN a vehicle holding 0.3 m over the deck in Compensation, the pad in view
+  Host h = host_in_tracking(18);
+  reach_compensation(h);
+  ASSERT_TRUE(h.run_until([&] { return h.c.telemetry().compensation_phase == 1; }, 10.0)) << events_string(h.c);
+  EXPECT_EQ(h.c.telemetry().backoff_reason, BackoffReason::None);
+  // WHEN the range sensor goes silent (the camera still delivering)
+  h.range_on = false;
+  const double t_off = h.t();
+  ASSERT_TRUE(h.run_until([&] { return h.c.telemetry().compensation_phase == 3; }, 3.0)) << events_string(h.c);
+  // THEN it backs off once the heave filter has been unhealthy for heave_backoff_after_s, and the
+  // telemetry names that rule (not the pad, which is in view)
+  EXPECT_EQ(h.c.telemetry().backoff_reason, BackoffReason::HeaveUnhealthy);
+  EXPECT_GT(h.t() - t_off, h.c.params().heave_backoff_after_s);
+  EXPECT_STREQ(to_string(h.c.telemetry().backoff_reason), "heave_unhealthy");
+  // WHEN the range sensor is back THEN it approaches again (the reason cleared) and lands, no retry
+  h.range_on = true;
+  ASSERT_TRUE(h.run_until([&] { return h.c.telemetry().compensation_phase == 0; }, 10.0)) << events_string(h.c);
+  EXPECT_EQ(h.c.telemetry().backoff_reason, BackoffReason::None);
+  ASSERT_TRUE(h.run_until_state(LandingState::Landed, 30.0)) << events_string(h.c);
+  EXPECT_EQ(h.c.retries(), 0);
+  EXPECT_EQ(h.bad_setpoints, 0);
+}
+
+TEST(LandingControllerScenario, StaleVisionInTheFinalDescentBacksOffAndSaysSo) {
+  // GIVEN a vehicle that has started its final descent over a still deck
+  Params params;
+  params.touchdown_speed_mps = 0.1;  // (a slow one: vision_stale_s passes before the gear is down)
+  params.off_pad_vision_age_s = kInf;  // (the off-pad rule's vision age, also 1 s, would fire on the same tick)
+  Host h = host_in_tracking(18, params);
+  reach_compensation(h);
+  ASSERT_TRUE(h.run_until([&] { return h.c.telemetry().compensation_phase == 2; }, 20.0)) << events_string(h.c);
+  // WHEN the camera stops
+  h.camera_on = false;
+  bool backed_off = false;
+  while (!backed_off && !h.touching && h.t() < h.t_vision + 2.0) {
+    h.tick();
+    backed_off = h.c.telemetry().compensation_phase == 3;
+  }
+  // THEN after vision_stale_s, before any contact, it backs off and says why
+  ASSERT_TRUE(backed_off) << events_string(h.c);
+  EXPECT_FALSE(h.touching);
+  EXPECT_GT(h.t() - h.t_vision, h.c.params().fsm.vision_stale_s);
+  EXPECT_STREQ(to_string(h.c.telemetry().backoff_reason), "vision_stale");
 }
 
 TEST(LandingControllerScenario, WithNoHeightMeasuredTheApproachPausesAtItsWorldHeight) {

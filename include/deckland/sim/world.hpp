@@ -90,6 +90,7 @@ struct TickRecord {
   Vec3<double> sp_a_ff_ned = Vec3<double>::Constant(std::numeric_limits<double>::quiet_NaN());  ///< the controller's
   int compensation_phase = 0;                    ///< LandingTelemetry::compensation_phase (0 outside LandingController)
   bool blind_hold = false;                       ///< LandingTelemetry::blind_hold
+  BackoffReason backoff_reason = BackoffReason::None;  ///< LandingTelemetry::backoff_reason
   bool deck_accel_predicted = false;             ///< LandingTelemetry::deck_accel_predicted
   /// What the autopilot was sent this tick (the controller's setpoint, or the deck oracle's)
   Vec3<double> autopilot_v_ff_ned = Vec3<double>::Constant(std::numeric_limits<double>::quiet_NaN());
@@ -546,6 +547,7 @@ class World {
       rec_.deck_vz_est = ctrl_.telemetry().deck_vz_mps;
       rec_.compensation_phase = ctrl_.telemetry().compensation_phase;
       rec_.blind_hold = ctrl_.telemetry().blind_hold;
+      rec_.backoff_reason = ctrl_.telemetry().backoff_reason;
       rec_.deck_accel_predicted = ctrl_.telemetry().deck_accel_predicted;
     }
     rec_.autopilot_v_ff_ned = psp_.velocity_ff_ned;
