@@ -996,7 +996,8 @@ TEST(LandingControllerScenario, TheAccelerationFedForwardFollowsTheSwayWithoutLa
   std::printf("  acceleration fed forward, rms error: feed-forward track %.3f, main track %.3f m/s^2 (truth %.3f)\n", agile,
               main_track, truth);
   // THEN the feed-forward track's acceleration is closer to the truth than the main track's (measured:
-  // 0.30 against 0.38 m/s^2 of the true 0.61 rms; from 6 m the frames are noisy)
+  // 0.26 against 0.38 m/s^2 of the true 0.61 rms with the default 10 m/s^2, 0.30 with 3; from 6 m the
+  // frames are noisy)
   EXPECT_LT(agile, 0.9 * main_track);
   EXPECT_LT(agile, 0.6 * truth);
 }
