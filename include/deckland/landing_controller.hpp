@@ -72,7 +72,8 @@ struct Setpoint {
 };
 
 /// Why Compensation is backing off (LandingTelemetry::backoff_reason): the rule that started the
-/// back-off it is in (compensation phase 3), held until it approaches again; None in any other phase.
+/// back-off it is in (compensation phase 3), held until it approaches again; None in any other phase
+/// and outside Compensation. Two rules at once: the first listed here, but VisionStale first of all.
 enum class BackoffReason : std::uint8_t {
   None = 0,        ///< not backing off
   OffPad,          ///< off the pad low over the deck (Params::off_pad_radius_m, off_pad_vision_age_s)
@@ -116,7 +117,8 @@ struct LandingTelemetry {
   bool feedforward_track = false;  ///< the acceleration fed forward is the feed-forward track's (Params::feedforward_accel_sd_mps2)
   bool deck_accel_predicted = false;  ///< the vertical acceleration fed forward this tick is the deck acceleration predictor's (Params::deck_accel_prediction)
   /// 0 approach, 1 hold (timing the touchdown), 2 final descent, 3 back off: the phase the previous
-  /// step's setpoint left (this step's setpoint may have moved on)
+  /// step's setpoint left (this step's setpoint may have moved on); 0 when that setpoint was not
+  /// Compensation's
   int compensation_phase = 0;
   BackoffReason backoff_reason = BackoffReason::None;  ///< in phase 3 (as compensation_phase): the rule that started it
   bool blind_hold = false;     ///< the approach or hold paused (and climbing, Params::blind_climb_mps), no height measured (Params::blind_hold_after_s)
@@ -865,8 +867,10 @@ class LandingController {
     tel_.tags_used = tags_used_;
     tel_.predictor_healthy = deck_.healthy();
     tel_.sway_predictor_healthy = sway_[0].healthy() && sway_[1].healthy();
-    tel_.compensation_phase = comp_phase_;  // as the previous step's setpoint left it
-    tel_.backoff_reason = comp_phase_ == 3 ? backoff_reason_ : BackoffReason::None;
+    // as the previous step's setpoint left them (the state it was made in: machine_ has not stepped yet)
+    const bool in_compensation = machine_.state() == LandingState::Compensation;
+    tel_.compensation_phase = in_compensation ? comp_phase_ : 0;
+    tel_.backoff_reason = in_compensation && comp_phase_ == 3 ? backoff_reason_ : BackoffReason::None;
     tel_.blind_hold = false;  // compensation_z() sets it
     tel_.deck_accel_predicted = false;  // ... and this
   }
@@ -1211,10 +1215,13 @@ class LandingController {
     return z;
   }
 
-  // compensation_z(): why names the first rule that set phase 3 this tick (None if none did).
+  // compensation_z(): why names the first rule that set phase 3 this tick (None if none did), but stale
+  // vision in the final descent before any other (its off-pad rule's vision age, 1 s by default, is
+  // vision_stale_s too, and is checked first). The rules only ever set phase 3: their order is the reason's.
   Scalar compensation_z_phases(TimeS t, Scalar dt, const Vec3<Scalar>& p, Vec3<Scalar>& vff, Vec3<Scalar>& aff,
                                BackoffReason& why) noexcept {
     why = BackoffReason::None;
+    const bool in_final_descent = comp_phase_ == 2;
     const auto back_off = [&](BackoffReason r) {
       comp_phase_ = 3;
       if (why == BackoffReason::None) why = r;
@@ -1255,6 +1262,7 @@ class LandingController {
     // hovering over a height estimate carried through the range sensor's blind zone, and over a pad
     // position that is only predicted
     if (comp_phase_ == 2 && !vision_fresh) back_off(BackoffReason::VisionStale);
+    if (in_final_descent && comp_phase_ == 3 && !vision_fresh) why = BackoffReason::VisionStale;
     // blind (no height measurement of any kind for blind_hold_after_s) in the approach or the hold:
     // pause there, holding the world height and climbing at blind_climb_mps (below), until the next
     // accepted measurement

@@ -293,12 +293,13 @@ struct LandingParams {
   /// 0.88 at sea state 4; with 3 m/s^2 over 1.5 s 0.40 and 0.48. Centred more often, the vehicle starts
   /// its final descent: at sea state 4 Compensation timed out (40 s) over and over before.
   /// 10 m/s^2 (3 before, 2026-12-22): at sea state 4 the aborted landings were the vehicle backing
-  /// off 5-10 times per 40-s attempt, mostly off-centre (beyond fsm.compensation_lost_radius_m) in
-  /// the approach and the pad out of view in the hold; the acceleration fed forward lagged the pad's
-  /// by 0.26 s, 0.20 s now. Sea states 3-4 on seeds 1-1600 (19,200 landings): aborted 15 -> 3, unsafe
-  /// 20 -> 16, median time to land at sea state 4 4 s shorter; 6 and 20 m/s^2 did worse (15 and 12
-  /// unsafe on seeds 1-800, against 8 with 3 and 10 with 10). An sd of 0: the main track's
-  /// acceleration is fed forward (the second track is not run).
+  /// off up to 11 times per 40-s attempt, about half of them off-centre (beyond
+  /// fsm.compensation_lost_radius_m, mostly in the approach) and two fifths on the pad out of view
+  /// (mostly in the hold); the acceleration fed forward lagged the pad's by 0.26 s, 0.20 s now. Sea
+  /// states 3-4 on seeds 1-1600 (19,200 landings): aborted 15 -> 3, unsafe 20 -> 16, median time to
+  /// land at sea state 4 4-6 s shorter; 6 and 20 m/s^2 did worse (15 and 12 unsafe on seeds 1-800,
+  /// against 8 with 3 and 10 with 10). An sd of 0: the main track's acceleration is fed forward (the
+  /// second track is not run).
   Scalar feedforward_accel_sd_mps2 = Scalar(10.0);
   /// s, correlation time of that track's acceleration (in [0.01, 100]).
   Scalar feedforward_accel_tau_s = Scalar(1.5);

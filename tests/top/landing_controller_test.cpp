@@ -1970,7 +1970,6 @@ TEST(LandingControllerScenario, StaleVisionInTheFinalDescentBacksOffAndSaysSo) {
   // GIVEN a vehicle that has started its final descent over a still deck
   Params params;
   params.touchdown_speed_mps = 0.1;  // (a slow one: vision_stale_s passes before the gear is down)
-  params.off_pad_vision_age_s = kInf;  // (the off-pad rule's vision age, also 1 s, would fire on the same tick)
   Host h = host_in_tracking(18, params);
   reach_compensation(h);
   ASSERT_TRUE(h.run_until([&] { return h.c.telemetry().compensation_phase == 2; }, 20.0)) << events_string(h.c);
@@ -1981,11 +1980,45 @@ TEST(LandingControllerScenario, StaleVisionInTheFinalDescentBacksOffAndSaysSo) {
     h.tick();
     backed_off = h.c.telemetry().compensation_phase == 3;
   }
-  // THEN after vision_stale_s, before any contact, it backs off and says why
+  // THEN after vision_stale_s, before any contact, it backs off and says why (stale vision, though the
+  // off-pad rule's own vision age, 1 s by default as vision_stale_s, fires on the same tick)
   ASSERT_TRUE(backed_off) << events_string(h.c);
   EXPECT_FALSE(h.touching);
   EXPECT_GT(h.t() - h.t_vision, h.c.params().fsm.vision_stale_s);
+  EXPECT_DOUBLE_EQ(h.c.params().off_pad_vision_age_s, h.c.params().fsm.vision_stale_s);
   EXPECT_STREQ(to_string(h.c.telemetry().backoff_reason), "vision_stale");
+}
+
+TEST(LandingControllerScenario, ABackOffThatEndsCompensationLeavesNoReasonBehind) {
+  // GIVEN a vehicle holding 0.3 m over the deck in Compensation
+  Host h = host_in_tracking(18);
+  reach_compensation(h);
+  ASSERT_TRUE(h.run_until([&] { return h.c.telemetry().compensation_phase == 1; }, 10.0)) << events_string(h.c);
+  // WHEN the camera stops until Compensation gives the pad up (a back-off first)
+  h.camera_on = false;
+  bool backed_off = false;
+  ASSERT_TRUE(h.run_until([&] {
+    backed_off = backed_off || h.c.telemetry().backoff_reason == BackoffReason::PadCoasting;
+    return h.c.state() != LandingState::Compensation;
+  }, 20.0)) << events_string(h.c);
+  ASSERT_TRUE(backed_off);
+  // THEN from the first setpoint made outside Compensation the telemetry has neither a phase nor a
+  // reason, while the camera (on again) brings it back, up to the step that enters Compensation again
+  h.camera_on = true;
+  h.run(0.02);  // (one step: the telemetry of the step that left Compensation is its last setpoint's)
+  int stale = 0, steps_outside = 0;
+  const double t_out = h.t();
+  while (h.t() < t_out + 60.0) {
+    if (h.k % 2 == 0) {
+      ++steps_outside;
+      if (h.c.telemetry().compensation_phase != 0 || h.c.telemetry().backoff_reason != BackoffReason::None) ++stale;
+      if (h.c.state() == LandingState::Compensation) break;
+    }
+    h.tick();
+  }
+  EXPECT_EQ(stale, 0) << events_string(h.c);
+  EXPECT_GT(steps_outside, 10);
+  ASSERT_EQ(h.c.state(), LandingState::Compensation) << events_string(h.c);
 }
 
 TEST(LandingControllerScenario, WithNoHeightMeasuredTheApproachPausesAtItsWorldHeight) {
