@@ -1260,9 +1260,11 @@ class LandingController {
       back_off(!pad_tracked ? BackoffReason::PadCoasting : BackoffReason::HeaveUnhealthy);
     // in the final descent stale vision backs off too: a gear that has not met the deck by then is
     // hovering over a height estimate carried through the range sensor's blind zone, and over a pad
-    // position that is only predicted
-    if (comp_phase_ == 2 && !vision_fresh) back_off(BackoffReason::VisionStale);
-    if (in_final_descent && comp_phase_ == 3 && !vision_fresh) why = BackoffReason::VisionStale;
+    // position that is only predicted (the reason whatever else set phase 3 this tick)
+    if (in_final_descent && !vision_fresh) {
+      comp_phase_ = 3;
+      why = BackoffReason::VisionStale;
+    }
     // blind (no height measurement of any kind for blind_hold_after_s) in the approach or the hold:
     // pause there, holding the world height and climbing at blind_climb_mps (below), until the next
     // accepted measurement
