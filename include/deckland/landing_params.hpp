@@ -404,6 +404,7 @@ struct LandingParams {
     p.heave.deck_accel_sd_mps2 = Scalar(2.0);   // PSD 2 sd^2 tau = 0.4 m^2/s^3
     p.heave.range_use_beyond_trusted = false;
     p.heave.range_jump_m = Scalar(0);           // every reading goes to the gate
+    p.heave.range_confirm_nis = Scalar(0);      // ... and the gate alone decides
     p.heave.reinit_consistency_rate_mps = Scalar(0);  // a fixed consistency tolerance, no cross-source restart
     p.heave.reinit_consistency_sd = Scalar(0);
     p.heave.reinit_cross_source_s = 0.0;

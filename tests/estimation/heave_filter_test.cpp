@@ -309,6 +309,9 @@ TEST(HeaveFilter, InvalidParamsAreNamedAndRefused) {
       {[](HeaveFilterParams<double>& q) { q.reinit_consistency_sd = -1.0; }, "reinit_consistency_sd"},
       {[](HeaveFilterParams<double>& q) { q.reinit_cross_source_s = 61.0; }, "reinit_cross_source_s"},
       {[](HeaveFilterParams<double>& q) { q.range_jump_sd = nan_d(); }, "range_jump_sd"},
+      {[](HeaveFilterParams<double>& q) { q.range_confirm_nis = -1.0; }, "range_confirm_nis"},
+      {[](HeaveFilterParams<double>& q) { q.range_confirm_sd = nan_d(); }, "range_confirm_sd"},
+      {[](HeaveFilterParams<double>& q) { q.range_confirm_window_s = -0.1; }, "range_confirm_window_s"},
       {[](HeaveFilterParams<double>& q) { q.max_gap_s = inf_d(); }, "max_gap_s"},
       {[](HeaveFilterParams<double>& q) { q.accel_timeout_s = -1.0; }, "accel_timeout_s"},
       {[](HeaveFilterParams<double>& q) { q.accel_noise_psd = nan_d(); }, "accel_noise_psd"},
@@ -496,6 +499,7 @@ TEST(HeaveFilter, ASpikeInsideTheGateIsRejectedAsAJumpFromThePreviousReading) {
   HeaveFilter<double> off = f;
   HeaveFilterParams<double> q = off.params();
   q.range_jump_m = 0.0;
+  q.range_confirm_nis = 0.0;  // (nor the confirmation, next test)
   ASSERT_EQ(off.set_params(q), Status::Ok);
   const Status gated = off.update_range(k / 30.0, 0.62, 0.0);
   // THEN without the jump check the gate takes it (the NIS is under 16) and the estimate moves
@@ -512,6 +516,54 @@ TEST(HeaveFilter, ASpikeInsideTheGateIsRejectedAsAJumpFromThePreviousReading) {
   ++k;
   EXPECT_EQ(f.update_range(k / 30.0, 0.5, 0.0), Status::Ok);
   EXPECT_NEAR(f.d_m(), 0.5, 0.01);
+}
+
+TEST(HeaveFilter, ASurprisingReadingAfterAGapWaitsForTheNextToConfirmIt) {
+  // GIVEN a filter that has followed a deck 0.30 m below at 30 Hz, then seen no reading for 0.2 s
+  // (a dropout burst: its sd(d) has grown)
+  HeaveFilter<double> f;
+  int k = 0;
+  for (; k <= 90; ++k) ASSERT_EQ(f.update_range(k / 30.0, 0.30, 0.0), Status::Ok);
+  k += 5;
+  // WHEN a wrong echo lands 6 cm off: no jump from the last reading (0.2 s before), inside the NIS gate
+  HeaveFilter<double> off = f;
+  HeaveFilterParams<double> q = off.params();
+  q.range_confirm_nis = 0.0;
+  ASSERT_EQ(off.set_params(q), Status::Ok);
+  ASSERT_EQ(off.update_range(k / 30.0, 0.36, 0.0), Status::Ok) << "precondition: inside the gate";
+  ASSERT_GT(off.last_nis(), f.params().range_confirm_nis) << "precondition: a surprising reading";
+  // THEN without the confirmation it is fused and moves the estimate 4 cm toward it,
+  EXPECT_GT(off.d_m(), 0.335);
+  // with it the reading is rejected, unconfirmed (the previous reading is older than
+  // range_confirm_window_s), the estimate is not moved,
+  EXPECT_EQ(f.update_range(k / 30.0, 0.36, 0.0), Status::GateRejected);
+  EXPECT_EQ(f.counters().range_unconfirmed, 1u);
+  EXPECT_EQ(f.counters().range_jumps, 0u);
+  EXPECT_NEAR(f.d_m(), 0.30, 1e-3);
+  // AND the next true reading is fused.
+  HeaveFilter<double> real = f;
+  EXPECT_EQ(f.update_range((k + 1) / 30.0, 0.30, 0.0), Status::Ok);
+  EXPECT_NEAR(f.d_m(), 0.30, 2e-3);
+  // AND when the deck really is 6 cm lower, the second reading there confirms the first and is fused.
+  EXPECT_EQ(real.update_range((k + 1) / 30.0, 0.36, 0.0), Status::Ok);
+  EXPECT_GT(real.d_m(), 0.335);
+  EXPECT_EQ(real.counters().range_unconfirmed, 1u);
+}
+
+TEST(HeaveFilter, ConsecutiveReadingsConfirmEachOtherOnlyWithinTheirNoise) {
+  // GIVEN a filter following a deck 0.30 m below at 30 Hz
+  HeaveFilter<double> f;
+  int k = 0;
+  for (; k <= 90; ++k) ASSERT_EQ(f.update_range(k / 30.0, 0.30, 0.0), Status::Ok);
+  // WHEN one reading is missing and the next is 4 cm off (NIS above range_confirm_nis, inside the gate)
+  k += 1;
+  HeaveFilter<double> near = f;
+  const Status s = near.update_range(k / 30.0, 0.34, 0.0);
+  // THEN the reading 67 ms before confirms it: 4 cm is within range_confirm_sd (5) sds of their
+  // difference (1.4 cm from the two readings' noise, 0.6 cm from the relative velocity's sd over 67 ms)
+  ASSERT_GT(near.last_nis(), near.params().range_confirm_nis) << "precondition: a surprising reading";
+  EXPECT_EQ(s, Status::Ok);
+  EXPECT_EQ(near.counters().range_unconfirmed, 0u);
 }
 
 TEST(HeaveFilter, TheJumpToleranceAllowsForTheNoiseOfFarReadings) {

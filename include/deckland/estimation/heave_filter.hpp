@@ -141,6 +141,21 @@ struct HeaveFilterParams {
   /// two readings of a steady distance differ by 11 cm sd at 3 m, and a fixed 0.1 m refused 21 % of them.
   /// (No effect with the check off, range_jump_m = 0.)
   Scalar range_jump_sd = Scalar(3);
+  /// NIS above which a range reading inside the gate is fused only when the reading before it (the last
+  /// one that reached the filter, at most range_confirm_window_s older) confirms it: their difference
+  /// within range_confirm_sd sds of the change the relative velocity predicts over their interval (the sd
+  /// from both readings' noise and the velocity's variance). The NIS gate measures a reading against the
+  /// estimate, whose distance variance grows through a gap; the difference of consecutive readings needs
+  /// only the velocity. In the faults campaign (spike and dropout bursts) a wrong echo a few centimetres
+  /// off, after 0.1-0.2 s without a reading, passed range_jump_m and the widened gate: fused, it moved
+  /// the distance 8 cm and the relative velocity 0.6 m/s, the true readings after it failed the gate,
+  /// and the vehicle followed a deck "falling" at 1.4 m/s into the real one (4 of the 15 unsafe landings
+  /// in 10,000). An unconfirmed reading is GateRejected (a rejection like any other); the next one,
+  /// compared with it, is fused if it agrees with the estimate or with it. Costs one reading (33 ms) on
+  /// a real change whose NIS exceeds range_confirm_nis after a gap. 0: off.
+  Scalar range_confirm_nis = Scalar(9);
+  Scalar range_confirm_sd = Scalar(5);
+  TimeS range_confirm_window_s = 0.1;  ///< s, a reading older than this confirms nothing (3 readings at 30 Hz)
   TimeS max_gap_s = 1.0;                          ///< s, with no accepted measurement for longer, the state is dropped
                                                   ///< (TimeGap) and the next measurement re-initialises
 
@@ -205,6 +220,10 @@ struct HeaveFilterParams {
     if (!in(range_jump_m, Scalar(0), Scalar(100))) return "range_jump_m";
     if (!in(range_jump_rate_mps, Scalar(0), Scalar(100))) return "range_jump_rate_mps";
     if (!in(range_jump_sd, Scalar(0), Scalar(100))) return "range_jump_sd";
+    if (!nonneg(range_confirm_nis)) return "range_confirm_nis";
+    if (!in(range_confirm_sd, Scalar(0), Scalar(100))) return "range_confirm_sd";
+    if (!std::isfinite(range_confirm_window_s) || range_confirm_window_s < 0.0 || range_confirm_window_s > 60.0)
+      return "range_confirm_window_s";
     if (!pos(max_gap_s) || max_gap_s > 60.0) return "max_gap_s";  // bounds the propagation loop
     if (!nonneg(accel_timeout_s)) return "accel_timeout_s";
     if (!nonneg(accel_noise_psd) || accel_noise_psd > Scalar(1e3)) return "accel_noise_psd";
@@ -231,6 +250,7 @@ struct HeaveFilterCounters {
   std::uint32_t range_accepted = 0;    ///< range readings fused (Ok, Reinitialized or TimeGap)
   std::uint32_t range_rejected = 0;    ///< range readings rejected by the gate (jumps included)
   std::uint32_t range_jumps = 0;       ///< ... of which jumps from the previous reading (Params::range_jump_m)
+  std::uint32_t range_unconfirmed = 0; ///< ... of which not confirmed by the previous reading (Params::range_confirm_nis)
   std::uint32_t range_unusable = 0;    ///< dead zone, out of range, tilt too large
   std::uint32_t vision_accepted = 0;   ///< vision distances fused
   std::uint32_t vision_rejected = 0;   ///< vision distances rejected by the gate
@@ -384,9 +404,10 @@ class HeaveFilter {
   ///                   or a rejection the other source's recent one agrees with (reinit_cross_source_s):
   ///                   restarted on the reading with v_rel = a_deck = 0 (and its rate)
   ///   TimeGap         no measurement for longer than max_gap_s: the filter restarted on the reading
-  ///   GateRejected    NIS above gate_nis, or a jump from the previous reading (Params::range_jump_m;
-  ///                   neither gated nor counted toward re-initialisation): not fused, the filter is
-  ///                   left predicted to t
+  ///   GateRejected    NIS above gate_nis; or above range_confirm_nis and not confirmed by the previous
+  ///                   reading (counted as range_unconfirmed); or a jump from the previous reading
+  ///                   (Params::range_jump_m; neither gated nor counted toward re-initialisation): not
+  ///                   fused, the filter is left predicted to t
   ///   InDeadZone      range <= range_dead_zone_m
   ///   OutOfRange      range > range_max_m, or beyond the trusted range with range_use_beyond_trusted off
   ///   TiltTooLarge    |tilt| > range_max_tilt_rad
@@ -400,6 +421,7 @@ class HeaveFilter {
     const Scalar tilt = std::abs(tilt_rad);
     const bool trusted = range_m <= params_.range_trusted_max_m;
     const bool jump = is_jump(t, range_m);
+    const bool confirmed = confirms(t, range_m);
     prev_range_m_ = range_m;
     if (jump) {
       t_range_stamp_ = t;
@@ -412,7 +434,11 @@ class HeaveFilter {
 
     const Scalar c = params_.range_tilt_model == RangeTiltModel::Boresight ? std::cos(tilt) : Scalar(1);
     const Scalar sd = (params_.range_sd_m + far_sd(range_m)) * c;
-    const Status s = fuse(t, range_m * c, sd * sd, range_run_);
+    const Scalar confirm_nis = confirmed || !(params_.range_confirm_nis > Scalar(0))
+                                   ? std::numeric_limits<Scalar>::infinity()
+                                   : params_.range_confirm_nis;
+    const Status s = fuse(t, range_m * c, sd * sd, range_run_, confirm_nis);
+    if (s == Status::GateRejected && !(last_nis_ > params_.gate_nis)) ++counters_.range_unconfirmed;
     t_range_stamp_ = t;
     if (accepted(s) || s == Status::TimeGap) {
       ++counters_.range_accepted;
@@ -552,6 +578,18 @@ class HeaveFilter {
                        params_.range_jump_sd * std::sqrt(g0 * g0 + g1 * g1);
     return !(std::abs(range_m - prev_range_m_) <= tol);
   }
+  /// Does the previous usable reading (stamped t_range_stamp_) confirm a reading range_m at t: their
+  /// difference within range_confirm_sd sds of -v_rel dt (the sd from both readings' noise and v_rel's
+  /// variance)? False with no previous reading or no state.
+  [[nodiscard]] bool confirms(TimeS t, Scalar range_m) const noexcept {
+    if (!initialized_ || std::isnan(prev_range_m_) || std::isnan(t_range_stamp_)) return false;
+    if (!(t - t_range_stamp_ <= params_.range_confirm_window_s)) return false;
+    const Scalar dt = static_cast<Scalar>(t - t_range_stamp_);
+    const Scalar s0 = params_.range_sd_m + far_sd(prev_range_m_), s1 = params_.range_sd_m + far_sd(range_m);
+    const Scalar var = s0 * s0 + s1 * s1 + P_(kVRel, kVRel) * dt * dt;
+    const Scalar e = range_m - prev_range_m_ + x_(kVRel) * dt;
+    return e * e <= params_.range_confirm_sd * params_.range_confirm_sd * var;
+  }
   /// The part of a reading's noise sd that grows beyond the trusted range (0 inside it).
   [[nodiscard]] Scalar far_sd(Scalar range_m) const noexcept {
     return params_.range_sd_growth_beyond_trusted * std::max(range_m - params_.range_trusted_max_m, Scalar(0));
@@ -590,7 +628,8 @@ class HeaveFilter {
   }
 
   /// Gate, fuse or restart on a scalar measurement z of d with variance R at t.
-  Status fuse(TimeS t, Scalar z, Scalar R, RejectionRun& run) noexcept {
+  Status fuse(TimeS t, Scalar z, Scalar R, RejectionRun& run,
+              Scalar gate_unconfirmed = std::numeric_limits<Scalar>::infinity()) noexcept {
     if (!initialized_) {
       initialize(t, z, R);
       run = RejectionRun{};
@@ -614,7 +653,7 @@ class HeaveFilter {
     }
     const Scalar nis = y * y / S;
     last_nis_ = nis;
-    if (nis > params_.gate_nis) {
+    if (nis > params_.gate_nis || nis > gate_unconfirmed) {
       if (run.count > 0 && !consistent(run, t, z, R)) {
         run.count = 1;
       } else {
