@@ -81,6 +81,8 @@ enum class BackoffReason : std::uint8_t {
   PadCoasting,     ///< approach or hold: no frame for min(Params::max_pad_extrapolation_s, fsm.vision_stale_s)
   HeaveUnhealthy,  ///< approach or hold: the heave filter unhealthy for Params::heave_backoff_after_s
   VisionStale,     ///< final descent: no frame for fsm.vision_stale_s
+  RangeLost,       ///< final descent: no range reading fused for Params::final_descent_range_timeout_s, the
+                   ///< sensor not in its dead zone
 };
 
 [[nodiscard]] constexpr const char* to_string(BackoffReason r) noexcept {
@@ -91,6 +93,7 @@ enum class BackoffReason : std::uint8_t {
     case BackoffReason::PadCoasting: return "pad_coasting";
     case BackoffReason::HeaveUnhealthy: return "heave_unhealthy";
     case BackoffReason::VisionStale: return "vision_stale";
+    case BackoffReason::RangeLost: return "range_lost";
   }
   return "unknown";
 }
@@ -1265,6 +1268,11 @@ class LandingController {
       comp_phase_ = 3;
       why = BackoffReason::VisionStale;
     }
+    // and so does a range sensor silent above its dead zone: no reading fused for
+    // final_descent_range_timeout_s, the latest to arrive not in the dead zone (dead_zone_run_ counts
+    // those, and a reading that reaches the filter resets it)
+    if (in_final_descent && dead_zone_run_ == 0 && !(t - heave_.last_range_time() <= p_.final_descent_range_timeout_s))
+      back_off(BackoffReason::RangeLost);
     // blind (no height measurement of any kind for blind_hold_after_s) in the approach or the hold:
     // pause there, holding the world height and climbing at blind_climb_mps (below), until the next
     // accepted measurement

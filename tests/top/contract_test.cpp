@@ -2218,6 +2218,8 @@ TEST(Contract, ParamsLandingValidateNamesGroupField) {
       {[](P& p) { p.heave_backoff_after_s = kNaN; }, "heave_backoff_after_s"},
       {[](P& p) { p.blind_hold_after_s = -0.1; }, "blind_hold_after_s"},
       {[](P& p) { p.blind_hold_after_s = kNaN; }, "blind_hold_after_s"},
+      {[](P& p) { p.final_descent_range_timeout_s = -0.1; }, "final_descent_range_timeout_s"},
+      {[](P& p) { p.final_descent_range_timeout_s = kNaN; }, "final_descent_range_timeout_s"},
       {[](P& p) { p.blind_climb_mps = -0.1; }, "blind_climb_mps"},
       {[](P& p) { p.blind_climb_mps = kInf; }, "blind_climb_mps"},
       {[](P& p) { p.heave.range_jump_m = -0.1; }, "heave.range_jump_m"},

@@ -1989,6 +1989,59 @@ TEST(LandingControllerScenario, StaleVisionInTheFinalDescentBacksOffAndSaysSo) {
   EXPECT_STREQ(to_string(h.c.telemetry().backoff_reason), "vision_stale");
 }
 
+TEST(LandingControllerScenario, ASilentRangeSensorInTheFinalDescentBacksOffAndSaysSo) {
+  // GIVEN a vehicle that has started a slow final descent over a still deck, its gear well above the
+  // range sensor's dead zone
+  Params params;
+  params.touchdown_speed_mps = 0.1;
+  Host h = host_in_tracking(18, params);
+  reach_compensation(h);
+  ASSERT_TRUE(h.run_until([&] { return h.c.telemetry().compensation_phase == 2; }, 20.0)) << events_string(h.c);
+  ASSERT_GT(h.gear_height_m(), 0.2);
+  // WHEN the range sensor goes silent (a dropout burst; vision goes on)
+  h.range_on = false;
+  const double t_off = h.t();
+  bool backed_off = false;
+  while (!backed_off && !h.touching && h.t() < t_off + 1.0) {
+    h.tick();
+    backed_off = h.c.telemetry().compensation_phase == 3;
+  }
+  // THEN once no reading was fused for final_descent_range_timeout_s (plus the reading period and a
+  // step: the telemetry lags one), before any contact, it backs off and says why
+  ASSERT_TRUE(backed_off) << events_string(h.c);
+  EXPECT_FALSE(h.touching);
+  const double timeout = h.c.params().final_descent_range_timeout_s;
+  EXPECT_GT(h.t() - t_off, timeout - 0.03);
+  EXPECT_LT(h.t() - t_off, timeout + 0.03 + 0.04);
+  EXPECT_STREQ(to_string(h.c.telemetry().backoff_reason), "range_lost");
+  EXPECT_EQ(h.c.state(), LandingState::Compensation);
+  EXPECT_EQ(h.bad_setpoints, 0);
+}
+
+TEST(LandingControllerScenario, AFinalDescentIntoTheDeadZoneDoesNotBackOff) {
+  // GIVEN the slow final descent of the test above, its range sensor on
+  Params params;
+  params.touchdown_speed_mps = 0.1;
+  Host h = host_in_tracking(18, params);
+  reach_compensation(h);
+  ASSERT_TRUE(h.run_until([&] { return h.c.telemetry().compensation_phase == 2; }, 20.0)) << events_string(h.c);
+  // WHEN it descends into the dead zone, where no reading is fused for seconds (gear under 0.1 m)
+  int backoffs = 0;
+  double t_last_fused = h.t(), longest_unfused_s = 0.0;
+  ASSERT_TRUE(h.run_until([&] {
+    if (h.c.telemetry().compensation_phase == 3) ++backoffs;
+    const double t_fused = h.c.heave_filter().last_range_time();
+    if (t_fused > t_last_fused) t_last_fused = t_fused;
+    longest_unfused_s = std::max(longest_unfused_s, h.t() - t_last_fused);
+    return h.touching;
+  }, 20.0)) << events_string(h.c);
+  // THEN the gear meets the deck without a back-off, though no reading was fused for far longer than
+  // final_descent_range_timeout_s
+  EXPECT_GT(longest_unfused_s, 2.0 * h.c.params().final_descent_range_timeout_s);
+  EXPECT_EQ(backoffs, 0) << events_string(h.c);
+  EXPECT_EQ(h.bad_setpoints, 0);
+}
+
 TEST(LandingControllerScenario, ABackOffThatEndsCompensationLeavesNoReasonBehind) {
   // GIVEN a vehicle holding 0.3 m over the deck in Compensation
   Host h = host_in_tracking(18);
