@@ -81,8 +81,8 @@ enum class BackoffReason : std::uint8_t {
   PadCoasting,     ///< approach or hold: no frame for min(Params::max_pad_extrapolation_s, fsm.vision_stale_s)
   HeaveUnhealthy,  ///< approach or hold: the heave filter unhealthy for Params::heave_backoff_after_s
   VisionStale,     ///< final descent: no frame for fsm.vision_stale_s
-  RangeLost,       ///< final descent: no range reading fused for Params::final_descent_range_timeout_s, the
-                   ///< sensor not in its dead zone
+  RangeLost,       ///< final descent: for Params::final_descent_range_timeout_s no range reading fused
+                   ///< and none in the dead zone
 };
 
 [[nodiscard]] constexpr const char* to_string(BackoffReason r) noexcept {
@@ -1268,11 +1268,15 @@ class LandingController {
       comp_phase_ = 3;
       why = BackoffReason::VisionStale;
     }
-    // and so does a range sensor silent above its dead zone: no reading fused for
-    // final_descent_range_timeout_s, the latest to arrive not in the dead zone (dead_zone_run_ counts
-    // those, and a reading that reaches the filter resets it)
-    if (in_final_descent && dead_zone_run_ == 0 && !(t - heave_.last_range_time() <= p_.final_descent_range_timeout_s))
-      back_off(BackoffReason::RangeLost);
+    // and so does a range sensor silent above its dead zone: for final_descent_range_timeout_s neither
+    // a reading fused nor one in the dead zone (the sensor's floor value: the gear is in the last
+    // decimetre). Timed from the later of the two, so a rejected spike among dead-zone readings does not
+    // back off at once, and one floor-value spike buys no more than the timeout
+    if (in_final_descent && std::isfinite(p_.final_descent_range_timeout_s)) {
+      const TimeS fused = heave_.last_range_time();
+      const TimeS heard = std::isnan(t_dead_zone_) ? fused : std::isnan(fused) ? t_dead_zone_ : std::max(fused, t_dead_zone_);
+      if (!(t - heard <= double(p_.final_descent_range_timeout_s))) back_off(BackoffReason::RangeLost);
+    }
     // blind (no height measurement of any kind for blind_hold_after_s) in the approach or the hold:
     // pause there, holding the world height and climbing at blind_climb_mps (below), until the next
     // accepted measurement

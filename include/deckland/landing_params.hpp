@@ -220,15 +220,17 @@ struct LandingParams {
   /// 0.25 s: in the all-faults campaign (5,000 landings) 0.5 s let 19 landings end unsafely, 0.25 s 11
   /// (the deck at sea state 3 turns from falling to rising at 1 m/s within half a second).
   Scalar heave_backoff_after_s = Scalar(0.25);
-  /// s: in the final descent, no range reading fused for this long, the latest one to arrive not in the
-  /// dead zone (or none arriving at all), backs off (BackoffReason::RangeLost). The final descent does not
+  /// s: in the final descent, for this long no range reading fused and none in the dead zone (a silent
+  /// sensor, or every reading refused) backs off (BackoffReason::RangeLost). The final descent does not
   /// back off on an unhealthy heave filter: the dead zone blinds the sensor in its last decimetre, and
   /// the filter is unhealthy there by design. But above the dead zone a silent sensor (a spike or dropout
   /// burst, every reading refused) leaves the filter dead-reckoning a deck that can turn within 0.3 s at
   /// sea state 3, while the setpoint follows its estimate down. In the all-faults campaign (10,000
-  /// landings) the hard contacts left were of this kind, 0.3-0.6 s without a fused reading: unsafe 11 -> 5;
-  /// sea states 3-4 on seeds 1-1600 (19,200): unsafe 14 -> 11, aborted 0 -> 2. 0.15 s is 4-5 readings at
-  /// 30 Hz; a spike and the jump after it cost two. Infinity: off.
+  /// landings) the hard contacts left were of this kind, 0.3-0.6 s without a fused reading: unsafe 11 -> 6;
+  /// sea states 3-4 on seeds 1-1600 (19,200): unsafe 14 -> 11, aborted 0 -> 0. 0.15 s is 4-5 readings at
+  /// 30 Hz; a spike and the jump after it cost two. Timed from the later of the last fused reading and
+  /// the last dead-zone one (timed from the fused one alone, a refused spike among dead-zone readings
+  /// backed off next to the deck: 2 aborts in those 19,200). Infinity: off.
   Scalar final_descent_range_timeout_s = Scalar(0.15);
   /// s: in Compensation's approach and hold, no height measurement of any kind (a range reading or a
   /// vision distance) accepted by the heave filter for this long pauses the approach: the height
@@ -469,7 +471,7 @@ struct LandingParams {
     if (!(off_pad_vision_age_s > Scalar(0))) return {"", "off_pad_vision_age_s"};  // NaN too; Infinity = off
     if (!(std::isfinite(heave_backoff_after_s) && heave_backoff_after_s >= Scalar(0))) return {"", "heave_backoff_after_s"};
     if (!(blind_hold_after_s >= Scalar(0))) return {"", "blind_hold_after_s"};  // NaN fails, +inf is off
-    if (!(final_descent_range_timeout_s >= Scalar(0))) return {"", "final_descent_range_timeout_s"};  // same
+    if (!(final_descent_range_timeout_s > Scalar(0))) return {"", "final_descent_range_timeout_s"};  // same
     if (!(std::isfinite(blind_climb_mps) && blind_climb_mps >= Scalar(0) && blind_climb_mps <= Scalar(100)))
       return {"", "blind_climb_mps"};
     if (!pos(final_descent_max_vision_age_s)) return {"", "final_descent_max_vision_age_s"};

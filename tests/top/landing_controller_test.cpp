@@ -2018,26 +2018,42 @@ TEST(LandingControllerScenario, ASilentRangeSensorInTheFinalDescentBacksOffAndSa
   EXPECT_EQ(h.bad_setpoints, 0);
 }
 
-TEST(LandingControllerScenario, AFinalDescentIntoTheDeadZoneDoesNotBackOff) {
+TEST(LandingControllerScenario, AFinalDescentIntoTheDeadZoneDoesNotBackOffNorOnASpikeThere) {
   // GIVEN the slow final descent of the test above, its range sensor on
   Params params;
   params.touchdown_speed_mps = 0.1;
   Host h = host_in_tracking(18, params);
   reach_compensation(h);
   ASSERT_TRUE(h.run_until([&] { return h.c.telemetry().compensation_phase == 2; }, 20.0)) << events_string(h.c);
-  // WHEN it descends into the dead zone, where no reading is fused for seconds (gear under 0.1 m)
+  // WHEN it descends into the dead zone, where no reading is fused for seconds (gear under 0.1 m),
+  // AND a wrong echo (2.5 m) arrives there between two floor readings, once they have gone unfused for
+  // longer than the timeout
+  const double timeout = h.c.params().final_descent_range_timeout_s;
   int backoffs = 0;
+  bool spiked = false;
+  Status spike_status = Status::Ok;
   double t_last_fused = h.t(), longest_unfused_s = 0.0;
   ASSERT_TRUE(h.run_until([&] {
     if (h.c.telemetry().compensation_phase == 3) ++backoffs;
     const double t_fused = h.c.heave_filter().last_range_time();
     if (t_fused > t_last_fused) t_last_fused = t_fused;
     longest_unfused_s = std::max(longest_unfused_s, h.t() - t_last_fused);
+    // (the echo replaces a floor reading of the 30 Hz sensor on a tick where the next 50 Hz step comes
+    // before the next reading: ticks 6n and 6n + 2)
+    if (!spiked && h.range_on && h.t() - t_last_fused > 2.0 * timeout && h.k % 6 == 4) {
+      h.range_on = false;
+    } else if (!spiked && !h.range_on) {
+      spike_status = h.c.push_range(h.t(), 2.5);
+      h.range_on = true;
+      spiked = true;
+    }
     return h.touching;
   }, 20.0)) << events_string(h.c);
   // THEN the gear meets the deck without a back-off, though no reading was fused for far longer than
-  // final_descent_range_timeout_s
-  EXPECT_GT(longest_unfused_s, 2.0 * h.c.params().final_descent_range_timeout_s);
+  // final_descent_range_timeout_s and the echo reached the filter (refused: it resets the dead-zone run)
+  EXPECT_GT(longest_unfused_s, 2.0 * timeout);
+  ASSERT_TRUE(spiked);
+  EXPECT_EQ(spike_status, Status::GateRejected);
   EXPECT_EQ(backoffs, 0) << events_string(h.c);
   EXPECT_EQ(h.bad_setpoints, 0);
 }

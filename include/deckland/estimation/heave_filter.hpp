@@ -155,7 +155,8 @@ struct HeaveFilterParams {
   /// a real change whose NIS exceeds range_confirm_nis after a gap. 0: off.
   Scalar range_confirm_nis = Scalar(9);
   Scalar range_confirm_sd = Scalar(5);
-  TimeS range_confirm_window_s = 0.1;  ///< s, a reading older than this confirms nothing (3 readings at 30 Hz)
+  TimeS range_confirm_window_s = 0.1;  ///< s, a reading older than this confirms nothing (3 readings at 30 Hz;
+                                       ///< keep it above one reading period: at 10 Hz, 0.1 s confirms none)
   TimeS max_gap_s = 1.0;                          ///< s, with no accepted measurement for longer, the state is dropped
                                                   ///< (TimeGap) and the next measurement re-initialises
 
@@ -405,9 +406,10 @@ class HeaveFilter {
   ///                   restarted on the reading with v_rel = a_deck = 0 (and its rate)
   ///   TimeGap         no measurement for longer than max_gap_s: the filter restarted on the reading
   ///   GateRejected    NIS above gate_nis; or above range_confirm_nis and not confirmed by the previous
-  ///                   reading (counted as range_unconfirmed); or a jump from the previous reading
-  ///                   (Params::range_jump_m; neither gated nor counted toward re-initialisation): not
-  ///                   fused, the filter is left predicted to t
+  ///                   reading (counted as range_unconfirmed; it counts toward re-initialisation as a
+  ///                   gate rejection does); or a jump from the previous reading (Params::range_jump_m;
+  ///                   not gated, not counted toward re-initialisation): not fused, the filter is left
+  ///                   predicted to t
   ///   InDeadZone      range <= range_dead_zone_m
   ///   OutOfRange      range > range_max_m, or beyond the trusted range with range_use_beyond_trusted off
   ///   TiltTooLarge    |tilt| > range_max_tilt_rad
