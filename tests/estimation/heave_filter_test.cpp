@@ -566,6 +566,28 @@ TEST(HeaveFilter, ConsecutiveReadingsConfirmEachOtherOnlyWithinTheirNoise) {
   EXPECT_EQ(near.counters().range_unconfirmed, 0u);
 }
 
+TEST(HeaveFilter, TheConfirmationExpectsTheChangeTheRelativeVelocityPredicts) {
+  // GIVEN a filter that has followed the vehicle descending toward the deck at 1 m/s for 2 s, at 30 Hz
+  HeaveFilter<double> f;
+  const double v = 1.0;
+  const auto d_true = [v](double t) { return 2.6 - v * t; };
+  int k = 0;
+  for (; k <= 60; ++k) ASSERT_EQ(f.update_range(k / 30.0, d_true(k / 30.0), 0.0), Status::Ok);
+  ASSERT_NEAR(f.v_rel_z_mps(), v, 0.05) << "precondition: the descent is tracked";
+  // WHEN one reading is missing and the next is 4 cm closer than the descent predicts
+  // (NIS above range_confirm_nis, inside the gate)
+  k += 1;
+  const double t = k / 30.0;
+  HeaveFilter<double> near = f;
+  const Status s = near.update_range(t, d_true(t) - 0.04, 0.0);
+  ASSERT_GT(near.last_nis(), near.params().range_confirm_nis) << "precondition: a surprising reading";
+  // THEN the reading 67 ms before confirms it: the 10.7 cm they differ by is 6.7 cm of descent
+  // (v_rel dt) and 4 cm, within range_confirm_sd (5) sds (1.5 cm) of the predicted change; the
+  // predicted change taken with the wrong sign (+6.7 cm) would be 17 cm off and refuse it
+  EXPECT_EQ(s, Status::Ok);
+  EXPECT_EQ(near.counters().range_unconfirmed, 0u);
+}
+
 TEST(HeaveFilter, TheJumpToleranceAllowsForTheNoiseOfFarReadings) {
   // GIVEN readings of a steady distance at 30 Hz with the noise the filter's model gives them
   // (range_sd_m, growing by range_sd_growth_beyond_trusted per metre beyond the trusted 0.75 m:

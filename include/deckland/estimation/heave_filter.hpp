@@ -423,7 +423,8 @@ class HeaveFilter {
     const Scalar tilt = std::abs(tilt_rad);
     const bool trusted = range_m <= params_.range_trusted_max_m;
     const bool jump = is_jump(t, range_m);
-    const bool confirmed = confirms(t, range_m);
+    // (only asked when it is on and the reading is no jump: a jump is refused before the gate)
+    const bool confirmed = !jump && params_.range_confirm_nis > Scalar(0) && confirms(t, range_m);
     prev_range_m_ = range_m;
     if (jump) {
       t_range_stamp_ = t;
