@@ -1272,11 +1272,7 @@ class LandingController {
     // a reading fused nor one in the dead zone (the sensor's floor value: the gear is in the last
     // decimetre). Timed from the later of the two, so a rejected spike among dead-zone readings does not
     // back off at once, and one floor-value spike buys no more than the timeout
-    if (in_final_descent && std::isfinite(p_.final_descent_range_timeout_s)) {
-      const TimeS fused = heave_.last_range_time();
-      const TimeS heard = std::isnan(t_dead_zone_) ? fused : std::isnan(fused) ? t_dead_zone_ : std::max(fused, t_dead_zone_);
-      if (!(t - heard <= double(p_.final_descent_range_timeout_s))) back_off(BackoffReason::RangeLost);
-    }
+    if (in_final_descent && !range_heard(t)) back_off(BackoffReason::RangeLost);
     // blind (no height measurement of any kind for blind_hold_after_s) in the approach or the hold:
     // pause there, holding the world height and climbing at blind_climb_mps (below), until the next
     // accepted measurement
@@ -1300,9 +1296,10 @@ class LandingController {
         break;
       case 1:  // hold: wait for a quiet moment of the predicted heave, centred
         // the final descent only on a recent frame: the pad's sway makes a coasting prediction wrong
-        // by decimetres within a second (sea state 3)
+        // by decimetres within a second (sea state 3); and on a range sensor heard lately, or the
+        // rule above backs it off on its first tick
         if (have_meas_ && e_xy_.norm() <= p_.fsm.compensation_radius_m &&
-            snap_.vision_age_s <= p_.final_descent_max_vision_age_s && touchdown_window_open(t))
+            snap_.vision_age_s <= p_.final_descent_max_vision_age_s && range_heard(t) && touchdown_window_open(t))
           comp_phase_ = 2;
         break;
       case 3:  // back off: climb while re-centring, then approach again
@@ -1367,6 +1364,17 @@ class LandingController {
       }
     }
     return z_hold_;
+  }
+
+  // Has the range sensor been heard within final_descent_range_timeout_s: a reading fused, or one in
+  // its dead zone (its floor value: the gear in the last decimetre), whichever is later? True with the
+  // timeout infinite (off), false with neither ever heard.
+  [[nodiscard]] bool range_heard(TimeS t) const noexcept {
+    if (!std::isfinite(p_.final_descent_range_timeout_s)) return true;
+    const TimeS fused = heave_.last_range_time();
+    TimeS heard = std::isnan(fused) ? t_dead_zone_ : fused;
+    if (t_dead_zone_ > heard) heard = t_dead_zone_;  // false while t_dead_zone_ is NaN
+    return t - heard <= double(p_.final_descent_range_timeout_s);  // false while heard is NaN
   }
 
   // The deck's vertical acceleration (NED) to feed forward: the deck acceleration predictor's when

@@ -2058,6 +2058,39 @@ TEST(LandingControllerScenario, AFinalDescentIntoTheDeadZoneDoesNotBackOffNorOnA
   EXPECT_EQ(h.bad_setpoints, 0);
 }
 
+TEST(LandingControllerScenario, AHoldDoesNotStartTheFinalDescentOnASilentRangeSensor) {
+  // GIVEN a vehicle holding over a still deck, its touchdown window opening after max_touchdown_wait_s
+  // (3 s), and neither a silent range sensor's back-off nor its blind hold in the approach or the hold
+  // (so that only the final descent's rules see the silence)
+  Params params;
+  params.max_touchdown_wait_s = 3.0;
+  params.heave_backoff_after_s = 10.0;
+  params.blind_hold_after_s = kInf;
+  Host h = host_in_tracking(18, params);
+  reach_compensation(h);
+  ASSERT_TRUE(h.run_until([&] { return h.c.telemetry().compensation_phase == 1; }, 20.0)) << events_string(h.c);
+  const double t_hold = h.t();
+  // WHEN the range sensor goes silent for 0.6 s from 0.3 s before the window opens (0.15 s before
+  // it, it is no longer heard: final_descent_range_timeout_s)
+  ASSERT_TRUE(h.run_until([&] { return h.t() >= t_hold + params.max_touchdown_wait_s - 0.3; }, 5.0));
+  h.range_on = false;
+  int final_descent_ticks = 0, backoffs = 0;
+  ASSERT_FALSE(h.run_until([&] {
+    final_descent_ticks += h.c.telemetry().compensation_phase == 2;
+    backoffs += h.c.telemetry().compensation_phase == 3;
+    return false;
+  }, 0.6));
+  // THEN the final descent waits for it (it would back off on its first tick, range_lost),
+  EXPECT_EQ(final_descent_ticks, 0) << events_string(h.c);
+  EXPECT_EQ(backoffs, 0) << to_string(h.c.telemetry().backoff_reason);
+  EXPECT_EQ(h.c.state(), LandingState::Compensation);
+  // AND starts once the sensor is heard again, and lands
+  h.range_on = true;
+  ASSERT_TRUE(h.run_until([&] { return h.c.telemetry().compensation_phase == 2; }, 1.0)) << events_string(h.c);
+  EXPECT_TRUE(h.run_until_state(LandingState::Landed, 20.0)) << events_string(h.c);
+  EXPECT_EQ(h.bad_setpoints, 0);
+}
+
 TEST(LandingControllerScenario, ABackOffThatEndsCompensationLeavesNoReasonBehind) {
   // GIVEN a vehicle holding 0.3 m over the deck in Compensation
   Host h = host_in_tracking(18);
