@@ -230,7 +230,8 @@ struct LandingParams {
   /// sea states 3-4 on seeds 1-1600 (19,200): unsafe 14 -> 11, aborted 0 -> 0. 0.15 s is 4-5 readings at
   /// 30 Hz; a spike and the jump after it cost two. Timed from the later of the last fused reading and
   /// the last dead-zone one (timed from the fused one alone, a refused spike among dead-zone readings
-  /// backed off next to the deck: 2 aborts in those 19,200). Infinity: off.
+  /// backed off next to the deck: 2 aborts in those 19,200). The hold starts no final descent while the
+  /// sensor has not been heard within it either (it would back off on its first tick). Infinity: off.
   Scalar final_descent_range_timeout_s = Scalar(0.15);
   /// s: in Compensation's approach and hold, no height measurement of any kind (a range reading or a
   /// vision distance) accepted by the heave filter for this long pauses the approach: the height
