@@ -1966,13 +1966,21 @@ TEST(LandingControllerScenario, ARangeSensorSilentInTheHoldBacksOffOnTheHeaveFil
   EXPECT_EQ(h.bad_setpoints, 0);
 }
 
-TEST(LandingControllerScenario, StaleVisionInTheFinalDescentBacksOffAndSaysSo) {
-  // GIVEN a vehicle that has started its final descent over a still deck
+/// A vehicle that has just started a slow final descent (touchdown_speed_mps 0.1 m/s: vision_stale_s and
+/// final_descent_range_timeout_s pass before the gear is down) over a still deck; the caller asserts phase 2.
+Host host_in_slow_final_descent() {
   Params params;
-  params.touchdown_speed_mps = 0.1;  // (a slow one: vision_stale_s passes before the gear is down)
+  params.touchdown_speed_mps = 0.1;
   Host h = host_in_tracking(18, params);
   reach_compensation(h);
-  ASSERT_TRUE(h.run_until([&] { return h.c.telemetry().compensation_phase == 2; }, 20.0)) << events_string(h.c);
+  EXPECT_TRUE(h.run_until([&] { return h.c.telemetry().compensation_phase == 2; }, 20.0)) << events_string(h.c);
+  return h;
+}
+
+TEST(LandingControllerScenario, StaleVisionInTheFinalDescentBacksOffAndSaysSo) {
+  // GIVEN a vehicle that has started a slow final descent over a still deck
+  Host h = host_in_slow_final_descent();
+  ASSERT_EQ(h.c.telemetry().compensation_phase, 2) << events_string(h.c);
   // WHEN the camera stops
   h.camera_on = false;
   bool backed_off = false;
@@ -1992,11 +2000,8 @@ TEST(LandingControllerScenario, StaleVisionInTheFinalDescentBacksOffAndSaysSo) {
 TEST(LandingControllerScenario, ASilentRangeSensorInTheFinalDescentBacksOffAndSaysSo) {
   // GIVEN a vehicle that has started a slow final descent over a still deck, its gear well above the
   // range sensor's dead zone
-  Params params;
-  params.touchdown_speed_mps = 0.1;
-  Host h = host_in_tracking(18, params);
-  reach_compensation(h);
-  ASSERT_TRUE(h.run_until([&] { return h.c.telemetry().compensation_phase == 2; }, 20.0)) << events_string(h.c);
+  Host h = host_in_slow_final_descent();
+  ASSERT_EQ(h.c.telemetry().compensation_phase, 2) << events_string(h.c);
   ASSERT_GT(h.gear_height_m(), 0.2);
   // WHEN the range sensor goes silent (a dropout burst; vision goes on)
   h.range_on = false;
@@ -2020,11 +2025,8 @@ TEST(LandingControllerScenario, ASilentRangeSensorInTheFinalDescentBacksOffAndSa
 
 TEST(LandingControllerScenario, AFinalDescentIntoTheDeadZoneDoesNotBackOffNorOnASpikeThere) {
   // GIVEN the slow final descent of the test above, its range sensor on
-  Params params;
-  params.touchdown_speed_mps = 0.1;
-  Host h = host_in_tracking(18, params);
-  reach_compensation(h);
-  ASSERT_TRUE(h.run_until([&] { return h.c.telemetry().compensation_phase == 2; }, 20.0)) << events_string(h.c);
+  Host h = host_in_slow_final_descent();
+  ASSERT_EQ(h.c.telemetry().compensation_phase, 2) << events_string(h.c);
   // WHEN it descends into the dead zone, where no reading is fused for seconds (gear under 0.1 m),
   // AND a wrong echo (2.5 m) arrives there between two floor readings, once they have gone unfused for
   // longer than the timeout
