@@ -1324,6 +1324,9 @@ class LandingController {
     // faults: the campaign's seed 96 at 0.35 m/s drift, a missed pad).
     const Scalar h_floor = std::isfinite(height_) ? std::min(Scalar(-0.2), height_ - Scalar(0.2)) : Scalar(-0.2);
     h_ref_ = std::clamp(h_ref_ + h_rate * dt, h_floor, std::max(h_floor, h_ceiling));
+    // in the final descent the reference leads the estimated height by at most final_descent_max_lead_m
+    if (comp_phase_ == 2 && p_.final_descent_max_lead_m > Scalar(0) && std::isfinite(height_))
+      h_ref_ = std::max(h_ref_, height_ - p_.final_descent_max_lead_m);
     vff.z() = deck_vz_ - h_rate;  // NED: a falling height reference is a downward velocity
     aff.z() = deck_accel_z(t);
     // Backing off or blind, the setpoint climbs or holds its world height, never descends: it follows

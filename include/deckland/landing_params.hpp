@@ -233,6 +233,15 @@ struct LandingParams {
   /// backed off next to the deck: 2 aborts in those 19,200). The hold starts no final descent while the
   /// sensor has not been heard within it either (it would back off on its first tick). Infinity: off.
   Scalar final_descent_range_timeout_s = Scalar(0.15);
+  /// m: in the final descent the height reference is kept at most this far below the estimated height,
+  /// so the autopilot's position loop (MPC_Z_P, 1/s) closes at most about this many m/s faster than the
+  /// reference descends. Without it, a vehicle held back while the reference ran on (a deck falling
+  /// away faster than it could follow, the heave filter dropped in the dead zone) found its setpoint up
+  /// to 0.5 m below it, and dived at 1.4 m/s into a deck that had turned (sea state 3, seed 688 of the
+  /// seeds campaign: 1.14 m/s at contact). On sea states 3-4, seeds 1-1600 (19,200 landings), unsafe
+  /// 11 -> 11 (688 lands; one landing 0.51 m off the centre before, 0.53 now, is a missed pad); all
+  /// faults, 10,000 landings: the same 6 unsafe. 0: no limit.
+  Scalar final_descent_max_lead_m = Scalar(0.2);
   /// s: in Compensation's approach and hold, no height measurement of any kind (a range reading or a
   /// vision distance) accepted by the heave filter for this long pauses the approach: the height
   /// reference stops where it is and the setpoint holds its world height (it follows a rising deck
@@ -473,6 +482,8 @@ struct LandingParams {
     if (!(std::isfinite(heave_backoff_after_s) && heave_backoff_after_s >= Scalar(0))) return {"", "heave_backoff_after_s"};
     if (!(blind_hold_after_s >= Scalar(0))) return {"", "blind_hold_after_s"};  // NaN fails, +inf is off
     if (!(final_descent_range_timeout_s > Scalar(0))) return {"", "final_descent_range_timeout_s"};  // same
+    if (!(std::isfinite(final_descent_max_lead_m) && final_descent_max_lead_m >= Scalar(0)))
+      return {"", "final_descent_max_lead_m"};
     if (!(std::isfinite(blind_climb_mps) && blind_climb_mps >= Scalar(0) && blind_climb_mps <= Scalar(100)))
       return {"", "blind_climb_mps"};
     if (!pos(final_descent_max_vision_age_s)) return {"", "final_descent_max_vision_age_s"};

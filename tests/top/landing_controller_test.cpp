@@ -1968,8 +1968,7 @@ TEST(LandingControllerScenario, ARangeSensorSilentInTheHoldBacksOffOnTheHeaveFil
 
 /// A vehicle that has just started a slow final descent (touchdown_speed_mps 0.1 m/s: vision_stale_s and
 /// final_descent_range_timeout_s pass before the gear is down) over a still deck; the caller asserts phase 2.
-Host host_in_slow_final_descent() {
-  Params params;
+Host host_in_slow_final_descent(Params params = Params()) {
   params.touchdown_speed_mps = 0.1;
   Host h = host_in_tracking(18, params);
   reach_compensation(h);
@@ -2021,6 +2020,47 @@ TEST(LandingControllerScenario, ASilentRangeSensorInTheFinalDescentBacksOffAndSa
   EXPECT_STREQ(to_string(h.c.telemetry().backoff_reason), "range_lost");
   EXPECT_EQ(h.c.state(), LandingState::Compensation);
   EXPECT_EQ(h.bad_setpoints, 0);
+}
+
+TEST(LandingControllerScenario, AVehicleHeldBackInTheFinalDescentFindsItsSetpointAtMostTheLeadBelowIt) {
+  // (how far the setpoint went below the vehicle, and the vehicle's speed toward the deck at contact)
+  struct Outcome {
+    double max_lead_m = 0.0, contact_speed_mps = kNaN;
+  };
+  const auto fly = [](const Params& params) {
+    // GIVEN the slow final descent over a still deck
+    Host h = host_in_slow_final_descent(params);
+    EXPECT_EQ(h.c.telemetry().compensation_phase, 2) << events_string(h.c);
+    // WHEN the vehicle is held where it is for 5 s (a deck falling away faster than the vehicle can
+    // follow does the same to the height reference, which descends on), then flies its setpoints again
+    Outcome o;
+    h.follow = false;
+    const double t_release = h.t() + 5.0;
+    double v_down = 0.0;
+    EXPECT_TRUE(h.run_until([&] {
+      if (h.t() >= t_release) h.follow = true;
+      if (h.touching) return true;
+      v_down = h.v.z();  // (touching, the host moves the vehicle with the deck)
+      if (h.c.telemetry().compensation_phase == 2) o.max_lead_m = std::max(o.max_lead_m, h.sp.position_ned.z() - h.p.z());
+      return false;
+    }, 10.0)) << events_string(h.c);
+    o.contact_speed_mps = v_down;
+    EXPECT_EQ(h.bad_setpoints, 0);
+    return o;
+  };
+  Params off;
+  off.final_descent_max_lead_m = 0.0;
+  const Outcome with = fly(Params()), without = fly(off);
+  std::printf("setpoint lead %.3f m (%.3f without the limit), contact %.2f m/s (%.2f)\n", with.max_lead_m,
+              without.max_lead_m, with.contact_speed_mps, without.contact_speed_mps);
+  // THEN the setpoint never goes more than final_descent_max_lead_m (0.2 m) below the vehicle (its
+  // estimated height is a centimetre off at most)
+  EXPECT_LT(with.max_lead_m, Params().final_descent_max_lead_m + 0.02);
+  // AND without the limit it ran on, to the reference's floor 0.2 m under the deck, and the vehicle met
+  // the deck faster
+  EXPECT_GT(without.max_lead_m, 0.45);
+  EXPECT_LT(with.contact_speed_mps, without.contact_speed_mps - 0.1)
+      << with.contact_speed_mps << " m/s against " << without.contact_speed_mps;
 }
 
 TEST(LandingControllerScenario, AFinalDescentIntoTheDeadZoneDoesNotBackOffNorOnASpikeThere) {
