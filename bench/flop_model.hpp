@@ -239,20 +239,24 @@ inline constexpr double kFlopsRegularisedInverse = 8 + kFlopsLdlt6 + 6 * kFlopsL
 /// the series branch (phi1, phi2: 18) and exp (+20): 45; F and the input (5); closed-form Q of the
 /// vehicle noise (10); 3 Gauss-Legendre nodes and weights (15); per node the response (45), weight
 /// (1), g g^T scaled and added (48); x = F x + b (32); P = F P F^T + Q (240); symmetrise (32); the
-/// trapezoidal input (2).
-inline constexpr double kFlopsHeavePredict = 4 + 45 + 5 + 10 + 15 + 3 * (45 + 1 + 48) + 32 + 240 + 32 + 2;
+/// trapezoidal input (2); and the same three again (304) for the state without the newest range
+/// reading, carried alongside while that reading is retractable (range_retract_window_s: at 30 Hz,
+/// always).
+inline constexpr double kFlopsHeaveRetractable = 32 + 240 + 32;
+inline constexpr double kFlopsHeavePredict =
+    4 + 45 + 5 + 10 + 15 + 3 * (45 + 1 + 48) + 32 + 240 + 32 + 2 + kFlopsHeaveRetractable;
 /// The same with DeckAccelModel::SecondOrder, at 30 Hz: A, Qc (12); |A| h and one halving to |A t| <= 0.5
 /// (16 + 4); the 8x8 Van Loan block with the noise normalised (64 + 64 + 16); expm's 1-norm (64 + 8)
 /// and its one halving (65); 12 Horner terms, each an 8x8 product (960), the scaling (64) and the
 /// identity (8): 12 * 1032; expm's one squaring (960); Q = F G (224) and its symmetrise (32); one
 /// doubling: F Q F^T + Q (240), symmetrise (32), F^2 (112); Q times the noise scale (16); then x = F x + b,
-/// P = F P F^T + Q, symmetrise and the input as above (306).
-inline constexpr double kFlopsHeavePredictSecondOrder =
-    12 + 20 + 144 + 72 + 65 + 12 * 1032 + 960 + 224 + 32 + 240 + 32 + 112 + 16 + 32 + 240 + 32 + 2;
+/// P = F P F^T + Q, symmetrise and the input as above (306); the retractable state's three (304).
+inline constexpr double kFlopsHeavePredictSecondOrder = 12 + 20 + 144 + 72 + 65 + 12 * 1032 + 960 + 224 + 32 + 240 +
+                                                        32 + 112 + 16 + 32 + 240 + 32 + 2 + kFlopsHeaveRetractable;
 /// HeaveFilter::update_range at the stamp of the last predict (no propagation): cos(tilt) (20),
 /// sd (3 + 1), range * c, sd^2 (2); S, y, NIS (4); K (4 div); x += K y (8); A = I - K e^T (4);
-/// Joseph form A P A^T (224) + K R K^T (36); symmetrise (32).
-inline constexpr double kFlopsHeaveUpdate = 20 + 4 + 2 + 4 + 4 + 8 + 4 + 224 + 36 + 32;
+/// Joseph form A P A^T (224) + K R K^T (36); symmetrise (32); ln S for the retraction's score (20).
+inline constexpr double kFlopsHeaveUpdate = 20 + 4 + 2 + 4 + 4 + 8 + 4 + 224 + 36 + 32 + 20;
 /// DeckPredictor (Order 24) per new grid sample: interpolation (6), mean and variance (7); RLS:
 /// P phi (24 x 24 MAC = 1152), phi^T P phi (48), gain (24 div), prediction error (48), coefficients
 /// (48), P's rank-1 update on its upper triangle (300 x 3; no symmetrising pass), trace (23);

@@ -428,6 +428,7 @@ struct LandingParams {
     p.heave.range_use_beyond_trusted = false;
     p.heave.range_jump_m = Scalar(0);           // every reading goes to the gate
     p.heave.range_confirm_nis = Scalar(0);      // ... and the gate alone decides
+    p.heave.range_retract_window_s = 0.0;       // ... once: no fused reading is retracted
     p.heave.reinit_consistency_rate_mps = Scalar(0);  // a fixed consistency tolerance, no cross-source restart
     p.heave.reinit_consistency_sd = Scalar(0);
     p.heave.reinit_cross_source_s = 0.0;

@@ -312,6 +312,7 @@ TEST(HeaveFilter, InvalidParamsAreNamedAndRefused) {
       {[](HeaveFilterParams<double>& q) { q.range_confirm_nis = -1.0; }, "range_confirm_nis"},
       {[](HeaveFilterParams<double>& q) { q.range_confirm_sd = nan_d(); }, "range_confirm_sd"},
       {[](HeaveFilterParams<double>& q) { q.range_confirm_window_s = -0.1; }, "range_confirm_window_s"},
+      {[](HeaveFilterParams<double>& q) { q.range_retract_window_s = nan_d(); }, "range_retract_window_s"},
       {[](HeaveFilterParams<double>& q) { q.max_gap_s = inf_d(); }, "max_gap_s"},
       {[](HeaveFilterParams<double>& q) { q.accel_timeout_s = -1.0; }, "accel_timeout_s"},
       {[](HeaveFilterParams<double>& q) { q.accel_noise_psd = nan_d(); }, "accel_noise_psd"},
@@ -586,6 +587,89 @@ TEST(HeaveFilter, TheConfirmationExpectsTheChangeTheRelativeVelocityPredicts) {
   // predicted change taken with the wrong sign (+6.7 cm) would be 17 cm off and refuse it
   EXPECT_EQ(s, Status::Ok);
   EXPECT_EQ(near.counters().range_unconfirmed, 0u);
+}
+
+// A filter that has held a steady 0.5 m for 2 s at 30 Hz, then heard nothing for 0.3 s: its distance
+// and velocity are uncertain enough for a wrong echo 7 cm off to pass the gate and the confirmation.
+static HeaveFilter<double> steady_then_silent(const HeaveFilterParams<double>& q = {}) {
+  HeaveFilter<double> f(q);
+  for (int k = 0; k <= 60; ++k) EXPECT_EQ(f.update_range(k / 30.0, 0.5, 0.0), Status::Ok);
+  return f;
+}
+
+// On such a filter: a reading echo_m at 2.3 s (it must pass the gate), then next_m one reading later;
+// the later one's status.
+static Status echo_then(HeaveFilter<double>& f, double echo_m, double next_m) {
+  EXPECT_EQ(f.update_range(2.3, echo_m, 0.0), Status::Ok) << "precondition: the echo passes the gate";
+  return f.update_range(2.3 + 1.0 / 30.0, next_m, 0.0);
+}
+
+TEST(HeaveFilter, AWrongEchoTheNextReadingContradictsIsRetracted) {
+  // GIVEN a filter after a 0.3-s silence, and its twin
+  HeaveFilter<double> f = steady_then_silent();
+  HeaveFilter<double> twin = f;
+  const double t_echo = 2.3, t_next = t_echo + 1.0 / 30.0;
+  // WHEN a wrong echo 7 cm beyond the true 0.5 m is fused
+  ASSERT_EQ(f.update_range(t_echo, 0.57, 0.0), Status::Ok) << "precondition: the echo passes the gate";
+  ASSERT_GT(std::abs(f.v_rel_z_mps()), 0.2) << "precondition: it turned the relative velocity";
+  // AND the next reading is the true distance again, which the gate refuses with the echo in the state
+  const Status s = f.update_range(t_next, 0.5, 0.0);
+  // THEN the echo is retracted and the true reading fused: the state is the twin's, which never heard
+  // the echo, to round-off
+  ASSERT_EQ(twin.update_range(t_next, 0.5, 0.0), Status::Ok);
+  EXPECT_EQ(s, Status::Ok);
+  EXPECT_EQ(f.counters().range_retracted, 1u);
+  EXPECT_NEAR(f.d_m(), twin.d_m(), 1e-9);
+  EXPECT_NEAR(f.v_rel_z_mps(), twin.v_rel_z_mps(), 1e-9);
+  EXPECT_NEAR(f.a_deck_z_mps2(), twin.a_deck_z_mps2(), 1e-9);
+  EXPECT_LT((f.covariance() - twin.covariance()).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_EQ(f.last_range_time(), t_next);
+  // AND without the retraction the true reading is refused and the echo's velocity stays
+  HeaveFilterParams<double> off;
+  off.range_retract_window_s = 0.0;
+  HeaveFilter<double> g = steady_then_silent(off);
+  EXPECT_EQ(echo_then(g, 0.57, 0.5), Status::GateRejected);
+  EXPECT_EQ(g.counters().range_retracted, 0u);
+  EXPECT_GT(std::abs(g.v_rel_z_mps()), 0.2);
+}
+
+TEST(HeaveFilter, OnlyTheNewestFusionIsRetractedAndOnlyWithinItsWindow) {
+  const double t_echo = 2.3, t_next = t_echo + 1.0 / 30.0;
+  // GIVEN the echo of the test above, WHEN a vision distance is fused between it and the true reading
+  {
+    HeaveFilterParams<double> q;
+    q.vision_when_range_fresh = true;  // (else the fresh range reading supersedes vision)
+    HeaveFilter<double> f = steady_then_silent(q);
+    ASSERT_EQ(f.update_range(t_echo, 0.57, 0.0), Status::Ok);
+    ASSERT_EQ(f.update_vision(t_echo + 0.01, 0.56, 0.05), Status::Ok);
+    // THEN the echo is no longer the newest fusion: nothing is retracted
+    EXPECT_EQ(f.update_range(t_next, 0.5, 0.0), Status::GateRejected);
+    EXPECT_EQ(f.counters().range_retracted, 0u);
+  }
+  // WHEN the true reading comes after the window (shorter here than the reading period)
+  {
+    HeaveFilterParams<double> q;
+    q.range_retract_window_s = 0.02;
+    HeaveFilter<double> f = steady_then_silent(q);
+    // THEN the echo stands
+    EXPECT_EQ(echo_then(f, 0.57, 0.5), Status::GateRejected);
+    EXPECT_EQ(f.counters().range_retracted, 0u);
+  }
+  // WHEN, after a reading 4 cm beyond the steady distance, the next one is 5 cm short of it: refused
+  // by the gate, and inside the gate of the state without the first (NIS about 4), but explained by it
+  // worse than the first was (NIS 2.5)
+  {
+    HeaveFilter<double> f = steady_then_silent();
+    // THEN which of the two is the wrong echo is not decided for the later one: it is refused, and
+    // the first stays
+    EXPECT_EQ(echo_then(f, 0.54, 0.45), Status::GateRejected);
+    EXPECT_EQ(f.counters().range_retracted, 0u);
+    EXPECT_EQ(f.last_range_time(), t_echo);
+    // AND one 4 cm short, explained better than the first, replaces it
+    HeaveFilter<double> g = steady_then_silent();
+    EXPECT_EQ(echo_then(g, 0.54, 0.46), Status::Ok);
+    EXPECT_EQ(g.counters().range_retracted, 1u);
+  }
 }
 
 TEST(HeaveFilter, TheJumpToleranceAllowsForTheNoiseOfFarReadings) {

@@ -157,6 +157,21 @@ struct HeaveFilterParams {
   Scalar range_confirm_sd = Scalar(5);
   TimeS range_confirm_window_s = 0.1;  ///< s, a reading older than this confirms nothing (3 readings at 30 Hz;
                                        ///< keep it above one reading period: at 10 Hz, 0.1 s confirms none)
+  /// s: for this long after a range reading is fused, and until anything else is, the filter also
+  /// carries its state without that reading (propagated alongside, with the same inputs). A range
+  /// reading the gate then refuses, that this state lets through (gate_nis) and that it explains
+  /// better than it explained the fused one (NIS + ln S smaller: the likelihood ratio of "the earlier
+  /// reading was a wrong echo" to "this one is", with the echo's value uniform over the sensor's
+  /// range), replaces it: the earlier reading is retracted and this one fused (Ok; counted in
+  /// range_retracted). A wrong echo within a few centimetres passes the gate and the confirmation
+  /// (uniform spikes land there a few times in 10,000 readings); fused, it turned the relative
+  /// velocity by 0.23 m/s, the two true readings after it failed the gate, and the vehicle met a deck
+  /// turning upward at 1.1 m/s (sea state 3, seed 746 of the seeds campaign; it lands now). With
+  /// LandingParams::final_descent_max_lead_m, sea states 3-4 on seeds 1-1600 (19,200 landings): unsafe
+  /// 11 -> 11 (a hard contact at sea state 4 flies differently into a range gap); all faults (10,000):
+  /// 6 -> 7 (a landing flies differently into a roll-bar hit while backing off): even, within one
+  /// landing. It costs one more propagation per predict (175 -> 256 ns per predict + update). 0: off.
+  TimeS range_retract_window_s = 0.15;
   TimeS max_gap_s = 1.0;                          ///< s, with no accepted measurement for longer, the state is dropped
                                                   ///< (TimeGap) and the next measurement re-initialises
 
@@ -225,6 +240,8 @@ struct HeaveFilterParams {
     if (!in(range_confirm_sd, Scalar(0), Scalar(100))) return "range_confirm_sd";
     if (!std::isfinite(range_confirm_window_s) || range_confirm_window_s < 0.0 || range_confirm_window_s > 60.0)
       return "range_confirm_window_s";
+    if (!std::isfinite(range_retract_window_s) || range_retract_window_s < 0.0 || range_retract_window_s > 60.0)
+      return "range_retract_window_s";
     if (!pos(max_gap_s) || max_gap_s > 60.0) return "max_gap_s";  // bounds the propagation loop
     if (!nonneg(accel_timeout_s)) return "accel_timeout_s";
     if (!nonneg(accel_noise_psd) || accel_noise_psd > Scalar(1e3)) return "accel_noise_psd";
@@ -252,6 +269,7 @@ struct HeaveFilterCounters {
   std::uint32_t range_rejected = 0;    ///< range readings rejected by the gate (jumps included)
   std::uint32_t range_jumps = 0;       ///< ... of which jumps from the previous reading (Params::range_jump_m)
   std::uint32_t range_unconfirmed = 0; ///< ... of which not confirmed by the previous reading (Params::range_confirm_nis)
+  std::uint32_t range_retracted = 0;   ///< fused readings later retracted (Params::range_retract_window_s; also in range_accepted)
   std::uint32_t range_unusable = 0;    ///< dead zone, out of range, tilt too large
   std::uint32_t vision_accepted = 0;   ///< vision distances fused
   std::uint32_t vision_rejected = 0;   ///< vision distances rejected by the gate
@@ -326,6 +344,7 @@ class HeaveFilter {
     prev_range_m_ = std::numeric_limits<Scalar>::quiet_NaN();
     last_nis_ = Scalar(0);
     counters_ = HeaveFilterCounters{};
+    suspect_ = false;
   }
 
   /// Propagates to `t` with the vehicle's vertical acceleration (NED, m/s^2, gravity excluded: the
@@ -398,7 +417,8 @@ class HeaveFilter {
   /// angle between the sensor axis and the vertical (the vehicle tilt for a level deck; the incidence on
   /// the deck if the deck attitude is known). Predicts to `t` first, with the held acceleration.
   /// Returns (nothing changed unless said):
-  ///   Ok              fused (or the filter initialised on it: d = reading, v_rel = 0)
+  ///   Ok              fused (or the filter initialised on it: d = reading, v_rel = 0); or fused after
+  ///                   retracting the range reading fused before it (Params::range_retract_window_s)
   ///   Reinitialized   the Nth consecutive consistent rejection: the filter restarted on the reading,
   ///                   keeping v_rel, a_deck and its rate but resetting their variances (the vehicle
   ///                   really jumped);
@@ -440,7 +460,9 @@ class HeaveFilter {
     const Scalar confirm_nis = confirmed || !(params_.range_confirm_nis > Scalar(0))
                                    ? std::numeric_limits<Scalar>::infinity()
                                    : params_.range_confirm_nis;
-    const Status s = fuse(t, range_m * c, sd * sd, range_run_, confirm_nis);
+    if (suspect_ && !(t - t_suspect_ <= params_.range_retract_window_s)) suspect_ = false;
+    const Status s0 = fuse(t, range_m * c, sd * sd, range_run_, confirm_nis);
+    const Status s = s0 == Status::GateRejected ? retract_for(t, range_m * c, sd * sd) : s0;
     if (s == Status::GateRejected && !(last_nis_ > params_.gate_nis)) ++counters_.range_unconfirmed;
     t_range_stamp_ = t;
     if (accepted(s) || s == Status::TimeGap) {
@@ -686,6 +708,14 @@ class HeaveFilter {
       }
       return Status::GateRejected;
     }
+    // a range reading stays retractable for a while (Params::range_retract_window_s): the state
+    // without it is kept, here already propagated to its stamp, with how well it explained the reading
+    const bool suspect = &run == &range_run_ && params_.range_retract_window_s > 0.0;
+    if (suspect) {
+      x_alt_ = x_;
+      P_alt_ = P_;
+      suspect_score_ = nis + std::log(S);
+    }
     // Joseph form: P = (I - K H) P (I - K H)^T + K R K^T, with H = e_d.
     const State K = P_.col(kD) / S;
     x_ += K * y;
@@ -703,6 +733,39 @@ class HeaveFilter {
     }
     run = RejectionRun{};
     t_last_meas_ = t;
+    suspect_ = suspect;
+    t_suspect_ = t;
+    return Status::Ok;
+  }
+
+  /// A range reading z (variance R) at t that the gate refused: if the reading fused before it is
+  /// still retractable, and the state without that one lets z through its gate (gate_nis) and
+  /// explains it better than it explained that reading (Params::range_retract_window_s), retract it
+  /// and fuse z instead (Ok); else GateRejected, nothing changed.
+  Status retract_for(TimeS t, Scalar z, Scalar R) noexcept {
+    if (!suspect_) return Status::GateRejected;
+    const Scalar S = P_alt_(kD, kD) + R;
+    const Scalar y = z - x_alt_(kD);
+    if (!(S > Scalar(0)) || !(y * y <= params_.gate_nis * S)) return Status::GateRejected;
+    if (!(y * y / S + std::log(S) < suspect_score_)) return Status::GateRejected;
+    const State x = x_;
+    const Covariance P = P_;
+    const RejectionRun run = range_run_;
+    const Scalar nis = last_nis_;
+    x_ = x_alt_;
+    P_ = P_alt_;
+    suspect_ = false;
+    range_run_ = RejectionRun{};
+    const Status s = fuse(t, z, R, range_run_);
+    if (s != Status::Ok) {  // defensive: the gate was checked above; put everything back
+      x_ = x;
+      P_ = P;
+      range_run_ = run;
+      last_nis_ = nis;
+      initialized_ = true;
+      return Status::GateRejected;
+    }
+    ++counters_.range_retracted;
     return Status::Ok;
   }
 
@@ -716,6 +779,7 @@ class HeaveFilter {
     initialized_ = true;
     t_ = t;
     t_last_meas_ = t;
+    suspect_ = false;
   }
 
   /// After N consistent rejections: d from the measurement, the motion states kept (a jump of the
@@ -785,6 +849,15 @@ class HeaveFilter {
     if (!x.allFinite() || !P.allFinite() || (P.diagonal().array() < Scalar(0)).any()) return false;
     x_ = x;
     P_ = P;
+    if (suspect_ && !(t_ + static_cast<TimeS>(dt) - t_suspect_ <= params_.range_retract_window_s)) suspect_ = false;
+    if (suspect_) {  // the state without the retractable reading, with the same inputs
+      for (int k = 0; k < n; ++k) {
+        x_alt_ = F * x_alt_ + b;
+        P_alt_ = F * P_alt_ * F.transpose() + Q;
+        deckland::symmetrize(P_alt_);
+      }
+      if (!x_alt_.allFinite() || !P_alt_.allFinite() || (P_alt_.diagonal().array() < Scalar(0)).any()) suspect_ = false;
+    }
     return true;
   }
 
@@ -893,6 +966,11 @@ class HeaveFilter {
   Scalar prev_range_m_ = std::numeric_limits<Scalar>::quiet_NaN();  ///< last usable reading (stamp t_range_stamp_)
   Scalar last_nis_ = Scalar(0);
   HeaveFilterCounters counters_;
+  bool suspect_ = false;            ///< the newest fusion is a retractable range reading (range_retract_window_s)
+  TimeS t_suspect_ = kNaN;          ///< its stamp
+  Scalar suspect_score_ = Scalar(0);  ///< its NIS + ln S against the state without it
+  State x_alt_ = State::Zero();     ///< the state without it, at time() (valid while suspect_)
+  Covariance P_alt_ = Covariance::Zero();
 };
 
 }  // namespace deckland
