@@ -417,6 +417,7 @@ struct LandingParams {
     p.blind_climb_mps = Scalar(0);
     p.off_pad_clearance_m = Scalar(0);
     p.final_descent_range_timeout_s = std::numeric_limits<Scalar>::infinity();
+    p.final_descent_max_lead_m = Scalar(0);
     // no back-off: off-centre, stale vision or an unhealthy heave filter is pad lost
     p.fsm.lost_debounce_s = 0.5;
     p.fsm.off_centre_timeout_s = p.fsm.lost_debounce_s;

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <utility>
 
 #include "alloc_counter.hpp"
 #include "test_helpers.hpp"
@@ -670,6 +671,30 @@ TEST(HeaveFilter, OnlyTheNewestFusionIsRetractedAndOnlyWithinItsWindow) {
     EXPECT_EQ(echo_then(g, 0.54, 0.46), Status::Ok);
     EXPECT_EQ(g.counters().range_retracted, 1u);
   }
+  // WHEN the deck-acceleration model changes between the echo and the true reading
+  {
+    HeaveFilter<double> f = steady_then_silent();
+    ASSERT_EQ(f.update_range(t_echo, 0.57, 0.0), Status::Ok);
+    HeaveFilterParams<double> q = f.params();
+    q.deck_accel_model = DeckAccelModel::SecondOrder;
+    ASSERT_EQ(f.set_params(q), Status::Ok);
+    // THEN the state without the echo, kept in the old model, is dropped: nothing is retracted
+    EXPECT_EQ(f.update_range(t_next, 0.5, 0.0), Status::GateRejected);
+    EXPECT_EQ(f.counters().range_retracted, 0u);
+  }
+  // WHEN the echo comes 0.95 s or 0.99 s into the silence (max_gap_s 1 s) and 0.1 m off, the true
+  // reading one period later
+  const auto late_echo = [](double t_late) {
+    HeaveFilter<double> f = steady_then_silent();  // last reading at 2.0 s
+    EXPECT_EQ(f.update_range(2.0 + t_late, 0.6, 0.0), Status::Ok);
+    const Status s = f.update_range(2.0 + t_late + 1.0 / 30.0, 0.5, 0.0);
+    return std::make_pair(s, f.counters().range_retracted);
+  };
+  // THEN the first is retracted; the second is not, since the state without it was last measured
+  // more than max_gap_s before the true reading (a filter that never heard the echo would have
+  // restarted on that reading instead): a retraction never bridges a gap
+  EXPECT_EQ(late_echo(0.95), std::make_pair(Status::Ok, 1u));
+  EXPECT_EQ(late_echo(0.99), std::make_pair(Status::GateRejected, 0u));
 }
 
 TEST(HeaveFilter, TheJumpToleranceAllowsForTheNoiseOfFarReadings) {

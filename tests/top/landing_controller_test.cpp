@@ -2037,8 +2037,10 @@ TEST(LandingControllerScenario, AVehicleHeldBackInTheFinalDescentFindsItsSetpoin
     h.follow = false;
     const double t_release = h.t() + 5.0;
     double v_down = 0.0;
+    bool backed_off = false;
     EXPECT_TRUE(h.run_until([&] {
       if (h.t() >= t_release) h.follow = true;
+      backed_off = backed_off || h.c.telemetry().compensation_phase == 3;
       if (h.touching) return true;
       v_down = h.v.z();  // (touching, the host moves the vehicle with the deck)
       if (h.c.telemetry().compensation_phase == 2) o.max_lead_m = std::max(o.max_lead_m, h.sp.position_ned.z() - h.p.z());
@@ -2046,6 +2048,7 @@ TEST(LandingControllerScenario, AVehicleHeldBackInTheFinalDescentFindsItsSetpoin
     }, 10.0)) << events_string(h.c);
     o.contact_speed_mps = v_down;
     EXPECT_EQ(h.bad_setpoints, 0);
+    EXPECT_FALSE(backed_off) << events_string(h.c);  // (the lead was measured in one final descent)
     return o;
   };
   Params off;
@@ -2056,6 +2059,7 @@ TEST(LandingControllerScenario, AVehicleHeldBackInTheFinalDescentFindsItsSetpoin
   // THEN the setpoint never goes more than final_descent_max_lead_m (0.2 m) below the vehicle (its
   // estimated height is a centimetre off at most)
   EXPECT_LT(with.max_lead_m, Params().final_descent_max_lead_m + 0.02);
+  EXPECT_GT(with.max_lead_m, Params().final_descent_max_lead_m - 0.02) << "the limit was reached";
   // AND without the limit it ran on, to the reference's floor 0.2 m under the deck, and the vehicle met
   // the deck faster
   EXPECT_GT(without.max_lead_m, 0.45);

@@ -163,7 +163,10 @@ struct HeaveFilterParams {
   /// better than it explained the fused one (NIS + ln S smaller: the likelihood ratio of "the earlier
   /// reading was a wrong echo" to "this one is", with the echo's value uniform over the sensor's
   /// range), replaces it: the earlier reading is retracted and this one fused (Ok; counted in
-  /// range_retracted). A wrong echo within a few centimetres passes the gate and the confirmation
+  /// range_retracted). The gate is the one the reading would meet (range_confirm_nis included when
+  /// the reading before it does not confirm it); never across a gap (the state without the reading
+  /// measured more than max_gap_s before: GateRejected); the reading so fused is not retractable
+  /// itself; a change of deck_accel_model drops the state without the reading. A wrong echo within a few centimetres passes the gate and the confirmation
   /// (uniform spikes land there a few times in 10,000 readings); fused, it turned the relative
   /// velocity by 0.23 m/s, the two true readings after it failed the gate, and the vehicle met a deck
   /// turning upward at 1.1 m/s (sea state 3, seed 746 of the seeds campaign; it lands now). With
@@ -314,6 +317,7 @@ class HeaveFilter {
     const bool model_changed = params.deck_accel_model != params_.deck_accel_model;
     params_ = params;
     params_ok_ = true;
+    if (model_changed) suspect_ = false;  // the state without the newest reading is in the old model
     if (model_changed && initialized_) {
       x_(kJDeck) = Scalar(0);
       P_.row(kJDeck).setZero();
@@ -462,7 +466,7 @@ class HeaveFilter {
                                    : params_.range_confirm_nis;
     if (suspect_ && !(t - t_suspect_ <= params_.range_retract_window_s)) suspect_ = false;
     const Status s0 = fuse(t, range_m * c, sd * sd, range_run_, confirm_nis);
-    const Status s = s0 == Status::GateRejected ? retract_for(t, range_m * c, sd * sd) : s0;
+    const Status s = s0 == Status::GateRejected ? retract_for(t, range_m * c, sd * sd, confirm_nis) : s0;
     if (s == Status::GateRejected && !(last_nis_ > params_.gate_nis)) ++counters_.range_unconfirmed;
     t_range_stamp_ = t;
     if (accepted(s) || s == Status::TimeGap) {
@@ -715,6 +719,8 @@ class HeaveFilter {
       x_alt_ = x_;
       P_alt_ = P_;
       suspect_score_ = nis + std::log(S);
+      t_alt_meas_ = t_last_meas_;
+      t_alt_trusted_ = t_last_trusted_range_;
     }
     // Joseph form: P = (I - K H) P (I - K H)^T + K R K^T, with H = e_d.
     const State K = P_.col(kD) / S;
@@ -739,34 +745,32 @@ class HeaveFilter {
   }
 
   /// A range reading z (variance R) at t that the gate refused: if the reading fused before it is
-  /// still retractable, and the state without that one lets z through its gate (gate_nis) and
-  /// explains it better than it explained that reading (Params::range_retract_window_s), retract it
-  /// and fuse z instead (Ok); else GateRejected, nothing changed.
-  Status retract_for(TimeS t, Scalar z, Scalar R) noexcept {
-    if (!suspect_) return Status::GateRejected;
+  /// still retractable, and the state without that one lets z through the same gate (gate_nis, and
+  /// gate_unconfirmed as fuse() applies it) and explains it better than it explained that reading
+  /// (Params::range_retract_window_s), retract it and fuse z instead (Ok); else GateRejected, nothing
+  /// changed. Not across a gap: the state without the reading must have been measured within
+  /// max_gap_s (else a twin that never heard it would have restarted). The reading fused so is not
+  /// retractable itself: one retraction, never a chain of them.
+  Status retract_for(TimeS t, Scalar z, Scalar R, Scalar gate_unconfirmed) noexcept {
+    if (!suspect_ || !(t - t_alt_meas_ <= params_.max_gap_s)) return Status::GateRejected;
     const Scalar S = P_alt_(kD, kD) + R;
     const Scalar y = z - x_alt_(kD);
-    if (!(S > Scalar(0)) || !(y * y <= params_.gate_nis * S)) return Status::GateRejected;
-    if (!(y * y / S + std::log(S) < suspect_score_)) return Status::GateRejected;
-    const State x = x_;
-    const Covariance P = P_;
-    const RejectionRun run = range_run_;
-    const Scalar nis = last_nis_;
+    if (!std::isfinite(S) || !(S > Scalar(0)) || !std::isfinite(y)) return Status::GateRejected;
+    const Scalar nis = y * y / S;  // as fuse() computes it, so that its gate agrees
+    if (nis > params_.gate_nis || nis > gate_unconfirmed || !(nis + std::log(S) < suspect_score_))
+      return Status::GateRejected;
+    // the nested fuse() passes its gate (the very numbers checked here); like any fuse() it would still
+    // drop a state whose update came out non-finite (NonFinite)
     x_ = x_alt_;
     P_ = P_alt_;
+    t_last_meas_ = t_alt_meas_;
+    t_last_trusted_range_ = t_alt_trusted_;
     suspect_ = false;
     range_run_ = RejectionRun{};
-    const Status s = fuse(t, z, R, range_run_);
-    if (s != Status::Ok) {  // defensive: the gate was checked above; put everything back
-      x_ = x;
-      P_ = P;
-      range_run_ = run;
-      last_nis_ = nis;
-      initialized_ = true;
-      return Status::GateRejected;
-    }
-    ++counters_.range_retracted;
-    return Status::Ok;
+    const Status s = fuse(t, z, R, range_run_, gate_unconfirmed);
+    suspect_ = false;
+    if (s == Status::Ok) ++counters_.range_retracted;
+    return s;
   }
 
   void initialize(TimeS t, Scalar z, Scalar R) noexcept {
@@ -969,6 +973,8 @@ class HeaveFilter {
   bool suspect_ = false;            ///< the newest fusion is a retractable range reading (range_retract_window_s)
   TimeS t_suspect_ = kNaN;          ///< its stamp
   Scalar suspect_score_ = Scalar(0);  ///< its NIS + ln S against the state without it
+  TimeS t_alt_meas_ = kNaN;         ///< t_last_meas_ of the state without it
+  TimeS t_alt_trusted_ = kNaN;      ///< t_last_trusted_range_ of the state without it
   State x_alt_ = State::Zero();     ///< the state without it, at time() (valid while suspect_)
   Covariance P_alt_ = Covariance::Zero();
 };
