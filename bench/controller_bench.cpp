@@ -141,10 +141,11 @@ void BM_Controller_Step13Joint(benchmark::State& state) {
   }
   set_counters(state, rig);
   state.counters["call_median_ns"] = median_ns(calls);
-  // approximate hand count (bench/README.md): heave prediction on a copy (kFlopsHeavePredict + 5 for
-  // the copy's checks), attitude and sensor offsets (45), pad and placement geometry (100), yaw limits
-  // (45), PI and compensation (40)
-  state.counters["flops"] = bench::kFlopsHeavePredict + 5 + 45 + 100 + 45 + 40;
+  // approximate hand count (bench/README.md): heave prediction on an estimate copy (kFlopsHeavePredict
+  // without the retractable state's propagation, which the copy drops, + 5 for the copy's checks),
+  // attitude and sensor offsets (45), pad and placement geometry (100), yaw limits (45), PI and
+  // compensation (40)
+  state.counters["flops"] = bench::kFlopsHeavePredict - bench::kFlopsHeaveRetractable + 5 + 45 + 100 + 45 + 40;
 }
 BENCHMARK(BM_Controller_Step13Joint)->UseManualTime();
 

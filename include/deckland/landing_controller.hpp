@@ -760,7 +760,7 @@ class LandingController {
     const Scalar sensor_to_gear = p_.gear_bottom_z_body_m - p_.body_t_range_sensor.z();
     z_sensor_ = now_.p_world_m.z() + (R * p_.body_t_range_sensor).z();
     // heave: the filter predicted to now on a copy (the filter itself stays at its last measurement)
-    heave_now_ = heave_;
+    heave_now_ = heave_.estimate_copy();
     heave_ok_ = heave_now_.initialized();
     if (heave_ok_ && t > heave_now_.time()) {
       heave_ok_ = heave_now_.predict(t, vertical_accel(now_)) == Status::Ok;

@@ -697,6 +697,26 @@ TEST(HeaveFilter, OnlyTheNewestFusionIsRetractedAndOnlyWithinItsWindow) {
   EXPECT_EQ(late_echo(0.99), std::make_pair(Status::GateRejected, 0u));
 }
 
+TEST(HeaveFilter, AnEstimateCopyPredictsAsTheFilterDoes) {
+  // GIVEN a filter whose newest fusion is retractable (the echo of the tests above)
+  HeaveFilter<double> f = steady_then_silent();
+  ASSERT_EQ(f.update_range(2.3, 0.57, 0.0), Status::Ok);
+  // WHEN it and its estimate copy are predicted 20 ms on
+  HeaveFilter<double> copy = f.estimate_copy();
+  ASSERT_EQ(f.predict(2.32, 0.3), Status::Ok);
+  ASSERT_EQ(copy.predict(2.32, 0.3), Status::Ok);
+  // THEN they hold the same estimate, to the bit
+  EXPECT_EQ(copy.time(), f.time());
+  EXPECT_TRUE(copy.state() == f.state());
+  EXPECT_TRUE(copy.covariance() == f.covariance());
+  EXPECT_EQ(copy.healthy(2.32), f.healthy(2.32));
+  // AND only the filter itself can still retract the echo
+  HeaveFilter<double> g = copy;
+  EXPECT_EQ(f.update_range(2.3 + 1.0 / 30.0, 0.5, 0.0), Status::Ok);
+  EXPECT_EQ(f.counters().range_retracted, 1u);
+  EXPECT_EQ(g.update_range(2.3 + 1.0 / 30.0, 0.5, 0.0), Status::GateRejected);
+}
+
 TEST(HeaveFilter, TheJumpToleranceAllowsForTheNoiseOfFarReadings) {
   // GIVEN readings of a steady distance at 30 Hz with the noise the filter's model gives them
   // (range_sd_m, growing by range_sd_growth_beyond_trusted per metre beyond the trusted 0.75 m:

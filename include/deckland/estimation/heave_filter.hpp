@@ -173,7 +173,8 @@ struct HeaveFilterParams {
   /// LandingParams::final_descent_max_lead_m, sea states 3-4 on seeds 1-1600 (19,200 landings): unsafe
   /// 11 -> 11 (a hard contact at sea state 4 flies differently into a range gap); all faults (10,000):
   /// 6 -> 7 (a landing flies differently into a roll-bar hit while backing off): even, within one
-  /// landing. It costs one more propagation per predict (175 -> 256 ns per predict + update). 0: off.
+  /// landing. It costs one more propagation per predict (175 -> 238 ns per predict + update; estimate_copy()
+  /// drops it). 0: off.
   TimeS range_retract_window_s = 0.15;
   TimeS max_gap_s = 1.0;                          ///< s, with no accepted measurement for longer, the state is dropped
                                                   ///< (TimeGap) and the next measurement re-initialises
@@ -464,7 +465,7 @@ class HeaveFilter {
     const Scalar confirm_nis = confirmed || !(params_.range_confirm_nis > Scalar(0))
                                    ? std::numeric_limits<Scalar>::infinity()
                                    : params_.range_confirm_nis;
-    if (suspect_ && !(t - t_suspect_ <= params_.range_retract_window_s)) suspect_ = false;
+    // (a retractable reading's window expires in propagate(), which fuse() runs first)
     const Status s0 = fuse(t, range_m * c, sd * sd, range_run_, confirm_nis);
     const Status s = s0 == Status::GateRejected ? retract_for(t, range_m * c, sd * sd, confirm_nis) : s0;
     if (s == Status::GateRejected && !(last_nis_ > params_.gate_nis)) ++counters_.range_unconfirmed;
@@ -532,6 +533,16 @@ class HeaveFilter {
   /// Would a valid vision distance at `t` be superseded (OutOfRange) by a fresh trusted range reading?
   [[nodiscard]] bool superseded_by_range(TimeS t) const noexcept {
     return !params_.vision_when_range_fresh && range_fresh(t);
+  }
+
+  /// A copy to predict and read estimates from (a host that keeps the filter at its last measurement
+  /// and wants the estimate now): the same state, without the retractable reading's second state
+  /// (Params::range_retract_window_s), which a copy that is only predicted never uses, so that each
+  /// predict() of it costs one propagation instead of two.
+  [[nodiscard]] HeaveFilter estimate_copy() const noexcept {
+    HeaveFilter c = *this;
+    c.suspect_ = false;
+    return c;
   }
 
   // ------------------------------------------------------------------ accessors
@@ -731,7 +742,7 @@ class HeaveFilter {
     deckland::symmetrize(P_);
     // defensive: a non-finite state, or a covariance whose round-off lost a variance's sign
     // (found by tests/fuzz at extreme magnitudes), drops the state
-    if (!x_.allFinite() || !P_.allFinite() || (P_.diagonal().array() < Scalar(0)).any()) {
+    if (!usable(x_, P_)) {
       initialized_ = false;
       x_.setZero();
       P_.setZero();
@@ -765,12 +776,16 @@ class HeaveFilter {
     P_ = P_alt_;
     t_last_meas_ = t_alt_meas_;
     t_last_trusted_range_ = t_alt_trusted_;
-    suspect_ = false;
     range_run_ = RejectionRun{};
     const Status s = fuse(t, z, R, range_run_, gate_unconfirmed);
-    suspect_ = false;
+    suspect_ = false;  // (fuse() made the reading retractable: never a chain)
     if (s == Status::Ok) ++counters_.range_retracted;
     return s;
+  }
+
+  /// A state and covariance fit to keep: finite, and no variance whose round-off lost its sign.
+  [[nodiscard]] static bool usable(const State& x, const Covariance& P) noexcept {
+    return x.allFinite() && P.allFinite() && !(P.diagonal().array() < Scalar(0)).any();
   }
 
   void initialize(TimeS t, Scalar z, Scalar R) noexcept {
@@ -850,7 +865,7 @@ class HeaveFilter {
       P = F * P * F.transpose() + Q;
       deckland::symmetrize(P);
     }
-    if (!x.allFinite() || !P.allFinite() || (P.diagonal().array() < Scalar(0)).any()) return false;
+    if (!usable(x, P)) return false;
     x_ = x;
     P_ = P;
     if (suspect_ && !(t_ + static_cast<TimeS>(dt) - t_suspect_ <= params_.range_retract_window_s)) suspect_ = false;
@@ -860,7 +875,7 @@ class HeaveFilter {
         P_alt_ = F * P_alt_ * F.transpose() + Q;
         deckland::symmetrize(P_alt_);
       }
-      if (!x_alt_.allFinite() || !P_alt_.allFinite() || (P_alt_.diagonal().array() < Scalar(0)).any()) suspect_ = false;
+      if (!usable(x_alt_, P_alt_)) suspect_ = false;
     }
     return true;
   }
