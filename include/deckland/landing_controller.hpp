@@ -128,6 +128,7 @@ struct LandingTelemetry {
   bool off_pad_climb = false;  ///< off the pad below off_pad_clearance_m: the setpoint climbs to it (Params::off_pad_clearance_m)
   bool contact_reported = false;  ///< the land detector's (fresh) contact flag, as reported
   bool contact_counted = false;   ///< ... and consistent with the height estimates: what the state machine sees
+  bool dead_zone_floor = false;   ///< the deck predictor's fill was moved down to the gear this tick (Params::dead_zone_floor_age_s)
 };
 
 template <typename Scalar_ = double, std::size_t MaxTags_ = 32>
@@ -230,6 +231,7 @@ class LandingController {
     t_contact_msg_ = kNaN;
     t_dead_zone_ = kNaN;
     dead_zone_run_ = 0;
+    floor_vz_ = kNaN;
     last_sp_ = Setpoint<Scalar>{};
     yaw_initialised_ = false;
     tags_used_ = 0;
@@ -744,6 +746,27 @@ class LandingController {
                                                                                                               : kNaN;
   }
 
+  // Params::dead_zone_floor_age_s: in the final descent, with the deck predictor's fill in use, a
+  // dead-zone reading heard lately puts the deck within the dead zone under the gear (0.1 m with the
+  // default mounting), never above it (the gear rests on the deck or is over it). A fill above the gear
+  // is moved to it (height 0), and its downward speed raised to the vehicle's when the fill first
+  // crossed the gear in this descent: a deck that fell away from its prediction while the vehicle,
+  // descending, did not meet it falls at least as fast as the vehicle did. The speed is latched, not
+  // the vehicle's of each tick: that speed follows the deck speed fed forward, and raising one to the
+  // other would run both away (a unit test's ideal autopilot reached its speed limit in 0.1 s).
+  void floor_at_dead_zone(TimeS t, Scalar sensor_to_gear) noexcept {
+    if (!(p_.dead_zone_floor_age_s > Scalar(0)) || machine_.state() != LandingState::Compensation ||
+        comp_phase_ != 2 || !(t - t_dead_zone_ <= double(p_.dead_zone_floor_age_s)) ||
+        !(height_ < Scalar(0)))
+      return;
+    if (std::isnan(floor_vz_)) floor_vz_ = now_.v_world_mps.z();
+    height_ = Scalar(0);
+    deck_z_ = z_sensor_ + sensor_to_gear;
+    if (floor_vz_ > deck_vz_) deck_vz_ = floor_vz_;
+    rel_vz_ = now_.v_world_mps.z() - deck_vz_;
+    tel_.dead_zone_floor = true;
+  }
+
   // The deck's NED down at the heave filter's time, into the predictor.
   void feed_deck_predictor(const State& at) noexcept {
     const Mat3<Scalar> R = at.world_q_body.toRotationMatrix();
@@ -756,6 +779,8 @@ class LandingController {
   // ------------------------------------------------------------ estimates
 
   void estimate(TimeS t) noexcept {
+    tel_.dead_zone_floor = false;  // floor_at_dead_zone() sets it
+    if (machine_.state() != LandingState::Compensation || comp_phase_ != 2) floor_vz_ = kNaN;  // one per descent
     const Mat3<Scalar> R = now_.world_q_body.toRotationMatrix();
     const Scalar sensor_to_gear = p_.gear_bottom_z_body_m - p_.body_t_range_sensor.z();
     z_sensor_ = now_.p_world_m.z() + (R * p_.body_t_range_sensor).z();
@@ -776,6 +801,7 @@ class LandingController {
       deck_vz_ = vz_pred;
       rel_vz_ = now_.v_world_mps.z() - vz_pred;
       height_ = deck_z_ - z_sensor_ - sensor_to_gear;
+      floor_at_dead_zone(t, sensor_to_gear);
     } else if (heave_ok_) {
       deck_z_ = z_sensor_ + heave_now_.d_m();
       rel_vz_ = heave_now_.v_rel_z_mps();
@@ -1487,6 +1513,7 @@ class LandingController {
   TimeS t_deck_measured_ = kNaN;   // that measurement's time (heave_.last_accepted_time())
   Scalar pad_yaw_ = 0, yaw_hold_ = 0, yaw_sp_ = 0, z_ref_ = 0, h_ref_ = 0, time_placed_ = 0;
   Scalar z_sensor_ = 0, deck_z_ = 0, rel_vz_ = 0, deck_vz_ = 0, height_ = 0, placement_error_ = 0;
+  Scalar floor_vz_ = std::numeric_limits<Scalar>::quiet_NaN();  ///< m/s NED, the vehicle's when the dead-zone floor first held
   int dead_zone_run_ = 0;  ///< consecutive range readings in the dead zone
   int frames_seen_ = 0, frames_missed_ = 0, frames_centred_ = 0, retries_ = 0, tags_used_ = 0, comp_phase_ = 0;
   BackoffReason backoff_reason_ = BackoffReason::None;

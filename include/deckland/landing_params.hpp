@@ -242,6 +242,18 @@ struct LandingParams {
   /// 11 -> 11 (688 lands; one landing 0.51 m off the centre before, 0.53 now, is a missed pad); all
   /// faults, 10,000 landings: the same 6 unsafe. 0: no limit.
   Scalar final_descent_max_lead_m = Scalar(0.2);
+  /// s: in the final descent, while the deck predictor fills a range gap (predictor_fills_range_gaps),
+  /// a range reading in the sensor's dead zone heard within this long bounds the deck: the gear is on
+  /// it or above it, so a predicted deck above the gear (height below 0) is put at the gear (height 0),
+  /// falling at least as fast as the vehicle was when the prediction first crossed the gear in this
+  /// descent (latched: the vehicle's speed of each tick follows the deck speed fed forward, and the two
+  /// would run away together). Without it, the predictor's deck (its speed a finite difference of 0.1-s
+  /// samples: 0.17 m/s against a true 1.0 m/s at sea state 4, seed 1375) rose 0.04-0.16 m above the
+  /// gear at the handover from the filter, and the vehicle hovered 0.05-0.15 m over a falling deck for
+  /// 0.5-1 s while the pad swayed out from under it (missed pads). Sea states 3-4, seeds 1-1600 (19,200
+  /// landings): unsafe 11 -> 10 (two missed pads land; 949 meets the deck 0.535 m off centre), every cell
+  /// >= 99.5 %; all faults (10,000): 7 -> 6; no abort either way. Telemetry dead_zone_floor. 0: off.
+  Scalar dead_zone_floor_age_s = Scalar(0.15);
   /// s: in Compensation's approach and hold, no height measurement of any kind (a range reading or a
   /// vision distance) accepted by the heave filter for this long pauses the approach: the height
   /// reference stops where it is and the setpoint holds its world height (it follows a rising deck
@@ -418,6 +430,7 @@ struct LandingParams {
     p.off_pad_clearance_m = Scalar(0);
     p.final_descent_range_timeout_s = std::numeric_limits<Scalar>::infinity();
     p.final_descent_max_lead_m = Scalar(0);
+    p.dead_zone_floor_age_s = Scalar(0);
     // no back-off: off-centre, stale vision or an unhealthy heave filter is pad lost
     p.fsm.lost_debounce_s = 0.5;
     p.fsm.off_centre_timeout_s = p.fsm.lost_debounce_s;
@@ -486,6 +499,8 @@ struct LandingParams {
     if (!(final_descent_range_timeout_s > Scalar(0))) return {"", "final_descent_range_timeout_s"};  // same
     if (!(std::isfinite(final_descent_max_lead_m) && final_descent_max_lead_m >= Scalar(0)))
       return {"", "final_descent_max_lead_m"};
+    if (!(std::isfinite(dead_zone_floor_age_s) && dead_zone_floor_age_s >= Scalar(0)))
+      return {"", "dead_zone_floor_age_s"};
     if (!(std::isfinite(blind_climb_mps) && blind_climb_mps >= Scalar(0) && blind_climb_mps <= Scalar(100)))
       return {"", "blind_climb_mps"};
     if (!pos(final_descent_max_vision_age_s)) return {"", "final_descent_max_vision_age_s"};

@@ -103,18 +103,21 @@ struct DeckMotion {
   double yaw_rate_radps = 0.0;
   double sway_amp_m = 0.0;  ///< horizontal wave motion: this along NED x, 0.6 of it along y (phase +1 rad)
   double sway_period_s = 6.0;
+  double fall_from_s = kInf;  ///< from this time on the deck also falls (NED down) at fall_mps: off the wave
+  double fall_mps = 0.0;
 
   [[nodiscard]] Vec3<double> position(double t) const {
     const double w = 2.0 * kPi<double> / heave_period_s, ws = 2.0 * kPi<double> / sway_period_s;
     return p0_ned + Vec3<double>(v_xy_mps.x() * t + sway_amp_m * std::sin(ws * t),
                                  v_xy_mps.y() * t + 0.6 * sway_amp_m * std::sin(ws * t + 1.0),
-                                 heave_amp_m * std::sin(w * t + heave_phase_rad));
+                                 heave_amp_m * std::sin(w * t + heave_phase_rad) +
+                                     (t > fall_from_s ? fall_mps * (t - fall_from_s) : 0.0));
   }
   [[nodiscard]] Vec3<double> velocity(double t) const {
     const double w = 2.0 * kPi<double> / heave_period_s, ws = 2.0 * kPi<double> / sway_period_s;
     return Vec3<double>(v_xy_mps.x() + sway_amp_m * ws * std::cos(ws * t),
                         v_xy_mps.y() + 0.6 * sway_amp_m * ws * std::cos(ws * t + 1.0),
-                        heave_amp_m * w * std::cos(w * t + heave_phase_rad));
+                        heave_amp_m * w * std::cos(w * t + heave_phase_rad) + (t > fall_from_s ? fall_mps : 0.0));
   }
   [[nodiscard]] double yaw(double t) const { return wrap_angle(yaw0_rad + yaw_rate_radps * t); }
   [[nodiscard]] Transform3<double> world_T_platform(double t) const {
@@ -2321,6 +2324,67 @@ TEST(LandingControllerScenario, ARangeGapInCompensationIsBridgedByTheWavePredict
   EXPECT_FALSE(touched[0]);
   EXPECT_LT(3.0 * max_error_m[0], max_error_m[1]) << "predicted " << max_error_m[0] << " m, dead-reckoned "
                                                   << max_error_m[1] << " m, touched " << touched[1];
+}
+
+TEST(LandingControllerScenario, InTheDeadZoneAPredictedDeckAboveTheGearIsPutAtTheGear) {
+  double min_height_m[2] = {kInf, kInf}, min_true_m[2] = {kInf, kInf}, max_deck_vz_error[2] = {0.0, 0.0};
+  double t_touch[2] = {kNaN, kNaN}, contact_mps[2] = {kNaN, kNaN};
+  int floored[2] = {0, 0};
+  for (const bool floor : {true, false}) {
+    const int k = floor ? 0 : 1;
+    // GIVEN a vehicle in the final descent over a deck heaving +-0.2 m, the wave model warmed up
+    Params params;
+    if (!floor) params.dead_zone_floor_age_s = 0.0;
+    params.deck_predictor.warmup_s = 3.0;
+    Host h = host_in_tracking(20, params);
+    h.deck.heave_amp_m = 0.2;
+    reach_compensation(h);
+    ASSERT_TRUE(h.run_until([&] { return h.c.telemetry().compensation_phase == 2; }, 20.0)) << events_string(h.c);
+    // WHEN, with the gear 0.08 m over it (the ultrasonic in its dead zone, the camera too close to see
+    // a whole tag), the deck starts falling off the wave as fast as the vehicle descends: the range
+    // readings stay in the dead zone, the heave filter has nothing to fuse, and the deck predictor
+    // fills the gap with the wave it knows
+    ASSERT_TRUE(h.run_until([&] { return h.gear_height_m() < 0.08; }, 5.0));
+    const double t0 = h.t();
+    h.deck.fall_from_s = t0;
+    h.deck.fall_mps = std::max(0.0, h.v.z() - h.deck.velocity(t0).z());
+    h.pad_visible = false;
+    while (h.t() < t0 + 1.5 && !h.touching) {
+      const double vz_before = h.v.z();
+      h.tick();
+      if (h.touching) {
+        t_touch[k] = h.t() - t0;
+        contact_mps[k] = vz_before - h.deck.velocity(h.t()).z();
+        break;
+      }
+      const auto& tel = h.c.telemetry();
+      if (h.c.state() != LandingState::Compensation || tel.compensation_phase != 2) continue;
+      if (h.t() - h.c.heave_filter().last_range_time() <= params.heave.healthy_range_age_s) continue;
+      floored[k] += tel.dead_zone_floor ? 1 : 0;
+      min_height_m[k] = std::min(min_height_m[k], tel.height_m);
+      min_true_m[k] = std::min(min_true_m[k], h.gear_height_m());
+      // (with the floor: once it holds)
+      if (!floor || tel.dead_zone_floor)
+        max_deck_vz_error[k] = std::max(max_deck_vz_error[k], std::abs(tel.deck_vz_mps - h.deck.velocity(h.t()).z()));
+    }
+    EXPECT_EQ(h.bad_setpoints, 0);
+  }
+  // THEN the prediction puts the deck above the gear, which has not met it, and its speed 0.2 m/s and
+  // more under the truth: the vehicle hovers over the falling deck for most of a second and, its
+  // next range reading a jump, dives into it (here 1.06 m/s relative)
+  EXPECT_EQ(floored[1], 0);
+  EXPECT_LT(min_height_m[1], -0.1);
+  EXPECT_GT(min_true_m[1], 0.05);
+  EXPECT_GT(max_deck_vz_error[1], 0.2);
+  // AND with the floor the deck is put at the gear, falling as fast as the vehicle when the prediction
+  // crossed the gear (from then on within 0.1 m/s of the truth), and the gear meets the deck gently
+  // within a second
+  EXPECT_GT(floored[0], 0);
+  EXPECT_GE(min_height_m[0], 0.0);
+  EXPECT_LT(max_deck_vz_error[0], 0.1);
+  ASSERT_FALSE(std::isnan(t_touch[0]));
+  EXPECT_LT(t_touch[0], 1.0);
+  EXPECT_LT(contact_mps[0], 0.4);
 }
 
 TEST(LandingControllerScenario, AVehicleBlownOffThePadClimbsClearOfTheDeckFittings) {
