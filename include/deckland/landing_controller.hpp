@@ -754,9 +754,9 @@ class LandingController {
   // descending, did not meet it falls at least as fast as the vehicle did. The speed is latched, not
   // the vehicle's of each tick: that speed follows the deck speed fed forward, and raising one to the
   // other would run both away (a unit test's ideal autopilot reached its speed limit in 0.1 s).
+  // Called in the final descent only (estimate() tests it once).
   void floor_at_dead_zone(TimeS t, Scalar sensor_to_gear) noexcept {
-    if (!(p_.dead_zone_floor_age_s > Scalar(0)) || machine_.state() != LandingState::Compensation ||
-        comp_phase_ != 2 || !(t - t_dead_zone_ <= double(p_.dead_zone_floor_age_s)) ||
+    if (!(p_.dead_zone_floor_age_s > Scalar(0)) || !(t - t_dead_zone_ <= double(p_.dead_zone_floor_age_s)) ||
         !(height_ < Scalar(0)))
       return;
     if (std::isnan(floor_vz_)) floor_vz_ = now_.v_world_mps.z();
@@ -780,7 +780,8 @@ class LandingController {
 
   void estimate(TimeS t) noexcept {
     tel_.dead_zone_floor = false;  // floor_at_dead_zone() sets it
-    if (machine_.state() != LandingState::Compensation || comp_phase_ != 2) floor_vz_ = kNaN;  // one per descent
+    const bool final_descent = machine_.state() == LandingState::Compensation && comp_phase_ == 2;
+    if (!final_descent) floor_vz_ = kNaN;  // latched once per descent
     const Mat3<Scalar> R = now_.world_q_body.toRotationMatrix();
     const Scalar sensor_to_gear = p_.gear_bottom_z_body_m - p_.body_t_range_sensor.z();
     z_sensor_ = now_.p_world_m.z() + (R * p_.body_t_range_sensor).z();
@@ -801,7 +802,7 @@ class LandingController {
       deck_vz_ = vz_pred;
       rel_vz_ = now_.v_world_mps.z() - vz_pred;
       height_ = deck_z_ - z_sensor_ - sensor_to_gear;
-      floor_at_dead_zone(t, sensor_to_gear);
+      if (final_descent) floor_at_dead_zone(t, sensor_to_gear);
     } else if (heave_ok_) {
       deck_z_ = z_sensor_ + heave_now_.d_m();
       rel_vz_ = heave_now_.v_rel_z_mps();
