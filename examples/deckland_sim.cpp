@@ -234,7 +234,7 @@ int main(int argc, char** argv) {
                  "t,state,uav_n,uav_e,uav_d,uav_vn,uav_ve,uav_vd,sp_n,sp_e,sp_d,sp_vn,sp_ve,sp_vd,deck_n,deck_e,deck_d,"
                  "deck_vn,deck_ve,deck_vd,deck_roll,deck_pitch,deck_yaw,tags_seen,range_m,rel_vz_est,rel_vz_true,"
                  "height_est,height_true,motors_off,deck_vd_est,autopilot_vd_ff,autopilot_ad_ff,deck_oracle,comp_phase,"
-                 "blind_hold,deck_accel_pred,autopilot_an_ff,autopilot_ae_ff,backoff_reason,dead_zone_floor\n");
+                 "blind_hold,deck_accel_pred,autopilot_an_ff,autopilot_ae_ff,backoff_reason,dead_zone_floor,dead_zone_ceiling\n");
   }
   if (!quiet && !json) {
     std::printf("deckland-sim: seed %llu, Hs %.2f m, drift %.2f m/s, controller %s, camera %s\n",
@@ -249,7 +249,7 @@ int main(int argc, char** argv) {
     if (csv == nullptr) return;
     std::fprintf(csv,
                  "%.3f,%s,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%s,%s,%s,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.5f,%.5f,"
-                 "%.5f,%d,%s,%s,%.4f,%s,%.4f,%d,%s,%s,%s,%d,%d,%d,%d,%s,%s,%s,%d\n",
+                 "%.5f,%d,%s,%s,%.4f,%s,%.4f,%d,%s,%s,%s,%d,%d,%d,%d,%s,%s,%s,%d,%d\n",
                  r.t_s, to_string(r.state), r.uav_ned.x(), r.uav_ned.y(), r.uav_ned.z(), r.uav_v_ned.x(),
                  r.uav_v_ned.y(), r.uav_v_ned.z(), r.sp_ned.x(), r.sp_ned.y(), r.sp_ned.z(),
                  num(r.sp_v_ff_ned.x(), 4).c_str(), num(r.sp_v_ff_ned.y(), 4).c_str(), num(r.sp_v_ff_ned.z(), 4).c_str(),
@@ -259,7 +259,8 @@ int main(int argc, char** argv) {
                  r.motors_off ? 1 : 0, num(r.deck_vz_est, 4).c_str(), num(r.autopilot_v_ff_ned.z(), 4).c_str(),
                  num(r.autopilot_a_ff_ned.z(), 4).c_str(), r.deck_oracle_active ? 1 : 0, r.compensation_phase,
                  r.blind_hold ? 1 : 0, r.deck_accel_predicted ? 1 : 0, num(r.autopilot_a_ff_ned.x(), 4).c_str(),
-                 num(r.autopilot_a_ff_ned.y(), 4).c_str(), to_string(r.backoff_reason), r.dead_zone_floor ? 1 : 0);
+                 num(r.autopilot_a_ff_ned.y(), 4).c_str(), to_string(r.backoff_reason), r.dead_zone_floor ? 1 : 0,
+                 r.dead_zone_ceiling ? 1 : 0);
   };
   const auto on_event = [&](const LandingEvent& e) {
     if (quiet || json) return;

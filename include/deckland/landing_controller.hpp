@@ -129,6 +129,7 @@ struct LandingTelemetry {
   bool contact_reported = false;  ///< the land detector's (fresh) contact flag, as reported
   bool contact_counted = false;   ///< ... and consistent with the height estimates: what the state machine sees
   bool dead_zone_floor = false;   ///< the deck predictor's fill was moved down to the gear this tick (Params::dead_zone_floor_age_s)
+  bool dead_zone_ceiling = false; ///< ... or up to the range sensor's dead zone, from farther below (the same parameter)
 };
 
 template <typename Scalar_ = double, std::size_t MaxTags_ = 32>
@@ -747,24 +748,35 @@ class LandingController {
   }
 
   // Params::dead_zone_floor_age_s: in the final descent, with the deck predictor's fill in use, a
-  // dead-zone reading heard lately puts the deck within the dead zone under the gear (0.1 m with the
-  // default mounting), never above it (the gear rests on the deck or is over it). A fill above the gear
-  // is moved to it (height 0), and its downward speed raised to the vehicle's when the fill first
-  // crossed the gear in this descent: a deck that fell away from its prediction while the vehicle,
-  // descending, did not meet it falls at least as fast as the vehicle did. The speed is latched, not
-  // the vehicle's of each tick: that speed follows the deck speed fed forward, and raising one to the
-  // other would run both away (a unit test's ideal autopilot reached its speed limit in 0.1 s).
+  // dead-zone reading heard lately puts the deck within the dead zone under the sensor: at most
+  // heave.range_dead_zone_m below it (0.1 m under the gear with the default mounting), and never above
+  // the gear (the gear rests on the deck or is over it).
+  // - The floor: a fill above the gear is moved to it (height 0), and its downward speed raised to the
+  //   vehicle's when the fill first crossed the gear in this descent: a deck that fell away from its
+  //   prediction while the vehicle, descending, did not meet it falls at least as fast as the vehicle
+  //   did. The speed is latched, not the vehicle's of each tick: that speed follows the deck speed fed
+  //   forward, and raising one to the other would run both away (a unit test's ideal autopilot reached
+  //   its speed limit in 0.1 s).
+  // - The ceiling: a fill farther below the sensor than the dead zone reaches is moved up to its edge
+  //   (height range_dead_zone_m - sensor_to_gear), its speed kept. Without it a deck that rose from its
+  //   prediction was estimated 0.2-0.3 m under a gear resting on it, and the touchdown was not counted
+  //   (contact_max_height_m) while the gear skidded off the pad (all faults, seed 11058).
   // Called in the final descent only (estimate() tests it once).
-  void floor_at_dead_zone(TimeS t, Scalar sensor_to_gear) noexcept {
-    if (!(p_.dead_zone_floor_age_s > Scalar(0)) || !(t - t_dead_zone_ <= double(p_.dead_zone_floor_age_s)) ||
-        !(height_ < Scalar(0)))
-      return;
-    if (std::isnan(floor_vz_)) floor_vz_ = now_.v_world_mps.z();
-    height_ = Scalar(0);
-    deck_z_ = z_sensor_ + sensor_to_gear;
-    if (floor_vz_ > deck_vz_) deck_vz_ = floor_vz_;
-    rel_vz_ = now_.v_world_mps.z() - deck_vz_;
-    tel_.dead_zone_floor = true;
+  void bound_by_dead_zone(TimeS t, Scalar sensor_to_gear) noexcept {
+    if (!(p_.dead_zone_floor_age_s > Scalar(0)) || !(t - t_dead_zone_ <= double(p_.dead_zone_floor_age_s))) return;
+    const Scalar ceiling = p_.heave.range_dead_zone_m - sensor_to_gear;
+    if (ceiling >= Scalar(0) && height_ > ceiling) {
+      height_ = ceiling;
+      deck_z_ = z_sensor_ + sensor_to_gear + ceiling;  // range_dead_zone_m under the sensor
+      tel_.dead_zone_ceiling = true;
+    } else if (height_ < Scalar(0)) {
+      if (std::isnan(floor_vz_)) floor_vz_ = now_.v_world_mps.z();
+      height_ = Scalar(0);
+      deck_z_ = z_sensor_ + sensor_to_gear;
+      if (floor_vz_ > deck_vz_) deck_vz_ = floor_vz_;
+      rel_vz_ = now_.v_world_mps.z() - deck_vz_;
+      tel_.dead_zone_floor = true;
+    }
   }
 
   // The deck's NED down at the heave filter's time, into the predictor.
@@ -779,7 +791,8 @@ class LandingController {
   // ------------------------------------------------------------ estimates
 
   void estimate(TimeS t) noexcept {
-    tel_.dead_zone_floor = false;  // floor_at_dead_zone() sets it
+    tel_.dead_zone_floor = false;  // bound_by_dead_zone() sets them
+    tel_.dead_zone_ceiling = false;
     const bool final_descent = machine_.state() == LandingState::Compensation && comp_phase_ == 2;
     if (!final_descent) floor_vz_ = kNaN;  // latched once per descent
     const Mat3<Scalar> R = now_.world_q_body.toRotationMatrix();
@@ -802,7 +815,7 @@ class LandingController {
       deck_vz_ = vz_pred;
       rel_vz_ = now_.v_world_mps.z() - vz_pred;
       height_ = deck_z_ - z_sensor_ - sensor_to_gear;
-      if (final_descent) floor_at_dead_zone(t, sensor_to_gear);
+      if (final_descent) bound_by_dead_zone(t, sensor_to_gear);
     } else if (heave_ok_) {
       deck_z_ = z_sensor_ + heave_now_.d_m();
       rel_vz_ = heave_now_.v_rel_z_mps();
@@ -1288,6 +1301,10 @@ class LandingController {
         snap_.vision_age_s <= std::min(double(p_.max_pad_extrapolation_s), p_.fsm.vision_stale_s);
     if ((comp_phase_ == 0 || comp_phase_ == 1) && (!pad_tracked || heave_backoff))
       back_off(!pad_tracked ? BackoffReason::PadCoasting : BackoffReason::HeaveUnhealthy);
+    // the final descent, too, backs off on a pad only predicted while the gear is still high enough
+    // for the camera to see a tag (Params::final_descent_coast_min_height_m)
+    if (in_final_descent && !pad_tracked && height_ > p_.final_descent_coast_min_height_m)
+      back_off(BackoffReason::PadCoasting);
     // in the final descent stale vision backs off too: a gear that has not met the deck by then is
     // hovering over a height estimate carried through the range sensor's blind zone, and over a pad
     // position that is only predicted (the reason whatever else set phase 3 this tick)

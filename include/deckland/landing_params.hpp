@@ -252,7 +252,14 @@ struct LandingParams {
   /// gear at the handover from the filter, and the vehicle hovered 0.05-0.15 m over a falling deck for
   /// 0.5-1 s while the pad swayed out from under it (missed pads). Sea states 3-4, seeds 1-1600 (19,200
   /// landings): unsafe 11 -> 10 (two missed pads land; 949 meets the deck 0.535 m off centre), every cell
-  /// >= 99.5 %; all faults (10,000): 7 -> 6; no abort either way. Telemetry dead_zone_floor. 0: off.
+  /// >= 99.5 %; all faults (10,000): 7 -> 6; no abort either way. Telemetry dead_zone_floor.
+  /// The same reading bounds the deck from below: a predicted deck farther under the sensor than its
+  /// dead zone (heave.range_dead_zone_m; the gear 0.1 m over it with the default mounting) is moved up
+  /// to the dead zone's edge, its speed kept (telemetry dead_zone_ceiling). Without it a deck that rose
+  /// from its prediction was estimated 0.2-0.3 m under a gear resting on it and the touchdown was not
+  /// counted while the gear skidded off the pad (all faults, seed 11058). All faults (10,000): 6 -> 5
+  /// unsafe (11058 lands); sea states 3-4 (19,200): the same 10 unsafe, sea state 4 offset p95 0.270 ->
+  /// 0.268 m; no abort either way. 0: off (both).
   Scalar dead_zone_floor_age_s = Scalar(0.15);
   /// s: in Compensation's approach and hold, no height measurement of any kind (a range reading or a
   /// vision distance) accepted by the heave filter for this long pauses the approach: the height
@@ -279,6 +286,16 @@ struct LandingParams {
   /// s: Compensation starts its final descent only on a pad frame at most this old (its exposure);
   /// over a swaying deck a coasting pad prediction is decimetres off within a second.
   Scalar final_descent_max_vision_age_s = Scalar(0.4);
+  /// m: the final descent backs off on a pad only predicted (no frame for max_pad_extrapolation_s, as
+  /// the approach and the hold do) while the estimated gear height is above this. Up there the range
+  /// sensor still measures and the camera should see a tag; the blind part of the descent (at least
+  /// 0.75 s at touchdown_speed_mps) is still ahead, and over it a coasting pad drifts decimetres. Lower,
+  /// the dead zone and the camera's close-range view blind both sensors anyway, and only stale vision
+  /// (fsm.vision_stale_s) backs off. Traced from seed 3074 of the fault campaign: a vision dropout at
+  /// 0.42 m, centred; 0.85 s of descent on the coasting pad; the deck met 0.54 m off centre. All
+  /// faults (10,000): unsafe 5 -> 4 (3074 lands; no missed pad left); sea states 3-4 (19,200): the
+  /// same 10 unsafe, 358 landings fly differently, retries 1,957 -> 2,004. +inf: off.
+  Scalar final_descent_coast_min_height_m = Scalar(0.15);
   /// Vertical position gain the host's autopilot applies to the setpoint
   /// (PX4 MPC_Z_P), 1/s; used to encode a velocity as a position offset.
   Scalar autopilot_z_p = Scalar(1.0);
@@ -431,6 +448,7 @@ struct LandingParams {
     p.final_descent_range_timeout_s = std::numeric_limits<Scalar>::infinity();
     p.final_descent_max_lead_m = Scalar(0);
     p.dead_zone_floor_age_s = Scalar(0);
+    p.final_descent_coast_min_height_m = std::numeric_limits<Scalar>::infinity();
     // no back-off: off-centre, stale vision or an unhealthy heave filter is pad lost
     p.fsm.lost_debounce_s = 0.5;
     p.fsm.off_centre_timeout_s = p.fsm.lost_debounce_s;
@@ -504,6 +522,8 @@ struct LandingParams {
     if (!(std::isfinite(blind_climb_mps) && blind_climb_mps >= Scalar(0) && blind_climb_mps <= Scalar(100)))
       return {"", "blind_climb_mps"};
     if (!pos(final_descent_max_vision_age_s)) return {"", "final_descent_max_vision_age_s"};
+    if (!(final_descent_coast_min_height_m >= Scalar(0)))  // NaN fails, +inf is off
+      return {"", "final_descent_coast_min_height_m"};
     if (!(std::isfinite(max_touchdown_wait_s) && max_touchdown_wait_s >= Scalar(0))) return {"", "max_touchdown_wait_s"};
     if (!pos(autopilot_z_p)) return {"", "autopilot_z_p"};
     if (yaw_mode != YawMode::Constant && yaw_mode != YawMode::AlignWithVessel) return {"", "yaw_mode"};

@@ -2224,6 +2224,8 @@ TEST(Contract, ParamsLandingValidateNamesGroupField) {
       {[](P& p) { p.final_descent_max_lead_m = kNaN; }, "final_descent_max_lead_m"},
       {[](P& p) { p.dead_zone_floor_age_s = -0.1; }, "dead_zone_floor_age_s"},
       {[](P& p) { p.dead_zone_floor_age_s = kInf; }, "dead_zone_floor_age_s"},
+      {[](P& p) { p.final_descent_coast_min_height_m = -0.1; }, "final_descent_coast_min_height_m"},
+      {[](P& p) { p.final_descent_coast_min_height_m = kNaN; }, "final_descent_coast_min_height_m"},
       {[](P& p) { p.blind_climb_mps = -0.1; }, "blind_climb_mps"},
       {[](P& p) { p.blind_climb_mps = kInf; }, "blind_climb_mps"},
       {[](P& p) { p.heave.range_jump_m = -0.1; }, "heave.range_jump_m"},

@@ -105,19 +105,22 @@ struct DeckMotion {
   double sway_period_s = 6.0;
   double fall_from_s = kInf;  ///< from this time on the deck also falls (NED down) at fall_mps: off the wave
   double fall_mps = 0.0;
+  double heave_stop_s = kInf;  ///< from this time on the heave stops: the deck holds the height it had then
 
   [[nodiscard]] Vec3<double> position(double t) const {
     const double w = 2.0 * kPi<double> / heave_period_s, ws = 2.0 * kPi<double> / sway_period_s;
+    const double th = std::min(t, heave_stop_s);
     return p0_ned + Vec3<double>(v_xy_mps.x() * t + sway_amp_m * std::sin(ws * t),
                                  v_xy_mps.y() * t + 0.6 * sway_amp_m * std::sin(ws * t + 1.0),
-                                 heave_amp_m * std::sin(w * t + heave_phase_rad) +
+                                 heave_amp_m * std::sin(w * th + heave_phase_rad) +
                                      (t > fall_from_s ? fall_mps * (t - fall_from_s) : 0.0));
   }
   [[nodiscard]] Vec3<double> velocity(double t) const {
     const double w = 2.0 * kPi<double> / heave_period_s, ws = 2.0 * kPi<double> / sway_period_s;
+    const double heave_v = t > heave_stop_s ? 0.0 : heave_amp_m * w * std::cos(w * t + heave_phase_rad);
     return Vec3<double>(v_xy_mps.x() + sway_amp_m * ws * std::cos(ws * t),
                         v_xy_mps.y() + 0.6 * sway_amp_m * ws * std::cos(ws * t + 1.0),
-                        heave_amp_m * w * std::cos(w * t + heave_phase_rad) + (t > fall_from_s ? fall_mps : 0.0));
+                        heave_v + (t > fall_from_s ? fall_mps : 0.0));
   }
   [[nodiscard]] double yaw(double t) const { return wrap_angle(yaw0_rad + yaw_rate_radps * t); }
   [[nodiscard]] Transform3<double> world_T_platform(double t) const {
@@ -1980,8 +1983,11 @@ Host host_in_slow_final_descent(Params params = Params()) {
 }
 
 TEST(LandingControllerScenario, StaleVisionInTheFinalDescentBacksOffAndSaysSo) {
-  // GIVEN a vehicle that has started a slow final descent over a still deck
-  Host h = host_in_slow_final_descent();
+  // GIVEN a vehicle that has started a slow final descent over a still deck, the rule for a coasting
+  // pad high in the final descent switched off
+  Params params;
+  params.final_descent_coast_min_height_m = kInf;
+  Host h = host_in_slow_final_descent(params);
   ASSERT_EQ(h.c.telemetry().compensation_phase, 2) << events_string(h.c);
   // WHEN the camera stops
   h.camera_on = false;
@@ -1997,6 +2003,54 @@ TEST(LandingControllerScenario, StaleVisionInTheFinalDescentBacksOffAndSaysSo) {
   EXPECT_GT(h.t() - h.t_vision, h.c.params().fsm.vision_stale_s);
   EXPECT_DOUBLE_EQ(h.c.params().off_pad_vision_age_s, h.c.params().fsm.vision_stale_s);
   EXPECT_STREQ(to_string(h.c.telemetry().backoff_reason), "vision_stale");
+}
+
+TEST(LandingControllerScenario, AFinalDescentBacksOffOnACoastingPadWhileTheGearIsHigh) {
+  // GIVEN a vehicle that has started a slow final descent (0.1 m/s) over a still deck, the gear well
+  // above final_descent_coast_min_height_m
+  Host h = host_in_slow_final_descent();
+  ASSERT_EQ(h.c.telemetry().compensation_phase, 2) << events_string(h.c);
+  const Params& params = h.c.params();
+  ASSERT_GT(h.gear_height_m(), params.final_descent_coast_min_height_m + 0.1);
+  // WHEN the camera stops
+  h.camera_on = false;
+  bool backed_off = false;
+  while (!backed_off && !h.touching && h.t() < h.t_vision + 2.0) {
+    h.tick();
+    backed_off = h.c.telemetry().compensation_phase == 3;
+  }
+  // THEN once the pad is only predicted (max_pad_extrapolation_s), before vision is stale and before
+  // any contact, with the gear still above that height, it backs off and says why
+  ASSERT_TRUE(backed_off) << events_string(h.c);
+  EXPECT_FALSE(h.touching);
+  EXPECT_GT(h.t() - h.t_vision, params.max_pad_extrapolation_s);
+  EXPECT_LT(h.t() - h.t_vision, params.max_pad_extrapolation_s + 0.1);
+  EXPECT_LT(h.t() - h.t_vision, params.fsm.vision_stale_s);
+  EXPECT_GT(h.gear_height_m(), params.final_descent_coast_min_height_m);
+  EXPECT_STREQ(to_string(h.c.telemetry().backoff_reason), "pad_coasting");
+  EXPECT_EQ(h.c.state(), LandingState::Compensation);
+  EXPECT_EQ(h.bad_setpoints, 0);
+}
+
+TEST(LandingControllerScenario, AFinalDescentLowOverTheDeckDoesNotBackOffOnACoastingPad) {
+  // GIVEN a vehicle in a slow final descent over a still deck, its gear already under
+  // final_descent_coast_min_height_m (the camera too close for most tags)
+  Host h = host_in_slow_final_descent();
+  const Params& params = h.c.params();
+  ASSERT_TRUE(h.run_until([&] { return h.gear_height_m() < params.final_descent_coast_min_height_m - 0.01; }, 5.0));
+  ASSERT_EQ(h.c.telemetry().compensation_phase, 2) << events_string(h.c);
+  // WHEN the camera stops
+  h.camera_on = false;
+  bool backed_off = false;
+  while (!backed_off && !h.touching && h.t() < h.t_vision + 2.0) {
+    h.tick();
+    backed_off = h.c.telemetry().compensation_phase == 3;
+  }
+  // THEN it goes on down on the predicted pad and meets the deck, before vision would be stale
+  EXPECT_FALSE(backed_off) << to_string(h.c.telemetry().backoff_reason);
+  EXPECT_TRUE(h.touching);
+  EXPECT_LT(h.t() - h.t_vision, params.fsm.vision_stale_s);
+  EXPECT_EQ(h.bad_setpoints, 0);
 }
 
 TEST(LandingControllerScenario, ASilentRangeSensorInTheFinalDescentBacksOffAndSaysSo) {
@@ -2326,6 +2380,21 @@ TEST(LandingControllerScenario, ARangeGapInCompensationIsBridgedByTheWavePredict
                                                   << max_error_m[1] << " m, touched " << touched[1];
 }
 
+// A vehicle in the final descent over a deck heaving +-heave_amp_m, the wave model warmed up (3 s), its
+// gear just under 0.08 m over the deck (the ultrasonic in its dead zone); the dead-zone bounds
+// (Params::dead_zone_floor_age_s) on or off.
+Host host_in_dead_zone(bool bounds, double heave_amp_m) {
+  Params params;
+  if (!bounds) params.dead_zone_floor_age_s = 0.0;
+  params.deck_predictor.warmup_s = 3.0;
+  Host h = host_in_tracking(20, params);
+  h.deck.heave_amp_m = heave_amp_m;
+  reach_compensation(h);
+  EXPECT_TRUE(h.run_until([&] { return h.c.telemetry().compensation_phase == 2; }, 20.0)) << events_string(h.c);
+  EXPECT_TRUE(h.run_until([&] { return h.gear_height_m() < 0.08; }, 5.0));
+  return h;
+}
+
 TEST(LandingControllerScenario, InTheDeadZoneAPredictedDeckAboveTheGearIsPutAtTheGear) {
   double min_height_m[2] = {kInf, kInf}, min_true_m[2] = {kInf, kInf}, max_deck_vz_error[2] = {0.0, 0.0};
   double t_touch[2] = {kNaN, kNaN}, contact_mps[2] = {kNaN, kNaN};
@@ -2333,18 +2402,13 @@ TEST(LandingControllerScenario, InTheDeadZoneAPredictedDeckAboveTheGearIsPutAtTh
   for (const bool floor : {true, false}) {
     const int k = floor ? 0 : 1;
     // GIVEN a vehicle in the final descent over a deck heaving +-0.2 m, the wave model warmed up
-    Params params;
-    if (!floor) params.dead_zone_floor_age_s = 0.0;
-    params.deck_predictor.warmup_s = 3.0;
-    Host h = host_in_tracking(20, params);
-    h.deck.heave_amp_m = 0.2;
-    reach_compensation(h);
-    ASSERT_TRUE(h.run_until([&] { return h.c.telemetry().compensation_phase == 2; }, 20.0)) << events_string(h.c);
+    Host h = host_in_dead_zone(floor, 0.2);
+    if (::testing::Test::HasFailure()) return;
+    const Params& params = h.c.params();
     // WHEN, with the gear 0.08 m over it (the ultrasonic in its dead zone, the camera too close to see
     // a whole tag), the deck starts falling off the wave as fast as the vehicle descends: the range
     // readings stay in the dead zone, the heave filter has nothing to fuse, and the deck predictor
     // fills the gap with the wave it knows
-    ASSERT_TRUE(h.run_until([&] { return h.gear_height_m() < 0.08; }, 5.0));
     const double t0 = h.t();
     h.deck.fall_from_s = t0;
     h.deck.fall_mps = std::max(0.0, h.v.z() - h.deck.velocity(t0).z());
@@ -2385,6 +2449,55 @@ TEST(LandingControllerScenario, InTheDeadZoneAPredictedDeckAboveTheGearIsPutAtTh
   ASSERT_FALSE(std::isnan(t_touch[0]));
   EXPECT_LT(t_touch[0], 1.0);
   EXPECT_LT(contact_mps[0], 0.4);
+}
+
+TEST(LandingControllerScenario, InTheDeadZoneAPredictedDeckFartherThanTheDeadZoneIsPutAtItsEdge) {
+  const double ceiling_m = Params{}.heave.range_dead_zone_m - (Host::kGear - Host::kSensor);
+  double max_height_m[2] = {-kInf, -kInf}, max_true_m[2] = {-kInf, -kInf}, max_deep_m[2] = {-kInf, -kInf};
+  int ceiled[2] = {0, 0}, filled[2] = {0, 0};
+  for (const bool ceiling : {true, false}) {
+    const int k = ceiling ? 0 : 1;
+    // GIVEN a vehicle in the final descent over a deck heaving +-0.4 m, the wave model warmed up
+    Host h = host_in_dead_zone(ceiling, 0.4);
+    if (::testing::Test::HasFailure()) return;
+    const Params& params = h.c.params();
+    // WHEN, with the gear 0.08 m over it (the ultrasonic in its dead zone, no tag in view), the deck
+    // rises 0.3 m/s faster than its wave and carries the vehicle up with it (the gear stays in the
+    // dead zone; its autopilot does not follow the setpoints), while the deck predictor, filling the
+    // range gap, goes on with the wave it knows: down and away from the gear
+    const double t0 = h.t();
+    h.deck.fall_from_s = t0;
+    h.deck.fall_mps = -0.3;
+    h.pad_visible = false;
+    h.follow = false;
+    while (h.t() < t0 + 0.9) {
+      h.gust_mps.z() = h.deck.velocity(h.t()).z();
+      h.tick();
+      ASSERT_FALSE(h.touching);
+      const auto& tel = h.c.telemetry();
+      if (h.c.state() != LandingState::Compensation || tel.compensation_phase != 2) continue;
+      if (h.t() - h.c.heave_filter().last_range_time() <= params.heave.healthy_range_age_s) continue;
+      ++filled[k];
+      ceiled[k] += tel.dead_zone_ceiling ? 1 : 0;
+      EXPECT_FALSE(tel.dead_zone_floor);
+      max_height_m[k] = std::max(max_height_m[k], tel.height_m);
+      max_true_m[k] = std::max(max_true_m[k], h.gear_height_m());
+      // how far under the real deck the setpoint sends the gear
+      max_deep_m[k] = std::max(max_deep_m[k], h.sp.position_ned.z() + Host::kGear - h.deck.position(h.t()).z());
+    }
+    EXPECT_EQ(h.bad_setpoints, 0);
+    EXPECT_GT(filled[k], 50);
+    EXPECT_LT(max_true_m[k], ceiling_m);
+  }
+  // THEN without the ceiling the predicted deck sinks away: the gear, under 0.1 m over the deck all
+  // along, is estimated 0.25 m and more over it (until, that high on a pad unseen, it backs off:
+  // final_descent_coast_min_height_m), and the setpoint sends it deeper into the deck
+  EXPECT_EQ(ceiled[1], 0);
+  EXPECT_GT(max_height_m[1], 0.25);
+  // AND with it the deck is held at the dead zone's edge, at most 0.1 m under the gear
+  EXPECT_GT(ceiled[0], 0);
+  EXPECT_LE(max_height_m[0], ceiling_m + 1e-9);
+  EXPECT_LT(max_deep_m[0], max_deep_m[1] - 0.04);
 }
 
 TEST(LandingControllerScenario, AVehicleBlownOffThePadClimbsClearOfTheDeckFittings) {

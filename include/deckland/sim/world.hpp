@@ -93,6 +93,7 @@ struct TickRecord {
   BackoffReason backoff_reason = BackoffReason::None;  ///< LandingTelemetry::backoff_reason
   bool deck_accel_predicted = false;             ///< LandingTelemetry::deck_accel_predicted
   bool dead_zone_floor = false;                  ///< LandingTelemetry::dead_zone_floor
+  bool dead_zone_ceiling = false;                ///< LandingTelemetry::dead_zone_ceiling
   /// What the autopilot was sent this tick (the controller's setpoint, or the deck oracle's)
   Vec3<double> autopilot_v_ff_ned = Vec3<double>::Constant(std::numeric_limits<double>::quiet_NaN());
   Vec3<double> autopilot_a_ff_ned = Vec3<double>::Constant(std::numeric_limits<double>::quiet_NaN());
@@ -551,6 +552,7 @@ class World {
       rec_.backoff_reason = ctrl_.telemetry().backoff_reason;
       rec_.deck_accel_predicted = ctrl_.telemetry().deck_accel_predicted;
       rec_.dead_zone_floor = ctrl_.telemetry().dead_zone_floor;
+      rec_.dead_zone_ceiling = ctrl_.telemetry().dead_zone_ceiling;
     }
     rec_.autopilot_v_ff_ned = psp_.velocity_ff_ned;
     rec_.autopilot_a_ff_ned = psp_.acceleration_ff_ned;
