@@ -759,8 +759,8 @@ class LandingController {
   //   its speed limit in 0.1 s).
   // - The ceiling: a fill farther below the sensor than the dead zone reaches is moved up to its edge
   //   (height range_dead_zone_m - sensor_to_gear), its speed kept. Without it a deck that rose from its
-  //   prediction was estimated 0.2-0.3 m under a gear resting on it, and the touchdown was not counted
-  //   (contact_max_height_m) while the gear skidded off the pad (all faults, seed 11058).
+  //   prediction was estimated up to 0.35 m under a gear 1-6 cm over it, and the setpoint, on that
+  //   deck, pressed the gear onto it while the pad slid out from under it (all faults, seed 11058).
   // Called in the final descent only (estimate() tests it once).
   void bound_by_dead_zone(TimeS t, Scalar sensor_to_gear) noexcept {
     if (!(p_.dead_zone_floor_age_s > Scalar(0)) || !(t - t_dead_zone_ <= double(p_.dead_zone_floor_age_s))) return;

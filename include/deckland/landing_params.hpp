@@ -254,10 +254,11 @@ struct LandingParams {
   /// landings): unsafe 11 -> 10 (two missed pads land; 949 meets the deck 0.535 m off centre), every cell
   /// >= 99.5 %; all faults (10,000): 7 -> 6; no abort either way. Telemetry dead_zone_floor.
   /// The same reading bounds the deck from below: a predicted deck farther under the sensor than its
-  /// dead zone (heave.range_dead_zone_m; the gear 0.1 m over it with the default mounting) is moved up
+  /// dead zone (heave.range_dead_zone_m; 0.1 m under the gear with the default mounting) is moved up
   /// to the dead zone's edge, its speed kept (telemetry dead_zone_ceiling). Without it a deck that rose
-  /// from its prediction was estimated 0.2-0.3 m under a gear resting on it and the touchdown was not
-  /// counted while the gear skidded off the pad (all faults, seed 11058). All faults (10,000): 6 -> 5
+  /// from its prediction was estimated up to 0.35 m under a gear 1-6 cm over it, and the setpoint
+  /// pressed the gear onto it while the pad slid out from under it (all faults, seed 11058: touchdown
+  /// 0.57 m off the centre). All faults (10,000): 6 -> 5
   /// unsafe (11058 lands); sea states 3-4 (19,200): the same 10 unsafe, sea state 4 offset p95 0.270 ->
   /// 0.268 m; no abort either way. 0: off (both).
   Scalar dead_zone_floor_age_s = Scalar(0.15);
