@@ -20,7 +20,18 @@ min_time="${BENCH_MIN_TIME:-0.1}"
 filter="${BENCH_FILTER:-.}"
 
 cd "${root}"
-cmake --preset release -B "${build}" -DDECKLAND_BUILD_BENCH=ON >/dev/null
+configure() { cmake --preset release -B "${build}" -DDECKLAND_BUILD_BENCH=ON >/dev/null; }
+is_release() { grep -q '^CMAKE_BUILD_TYPE:STRING=Release$' "${build}/CMakeCache.txt"; }
+configure
+# A build dir made with another compiler path (e.g. /usr/bin/g++ for the preset's g++) makes CMake
+# wipe its cache and configure once without the preset's variables: an empty CMAKE_BUILD_TYPE, an
+# unoptimised build (seen: the step at 90 us). A second configure restores them; never time a build
+# that is not Release.
+is_release || configure
+if ! is_release; then
+  echo "bench/run.sh: ${build} is not a Release build (CMAKE_BUILD_TYPE); use a fresh build dir" >&2
+  exit 1
+fi
 cmake --build "${build}" -j2 --target deckland-bench
 json="${build}/bench-results.json"
 "${build}/bench/deckland-bench" \
