@@ -49,7 +49,7 @@ target_link_libraries(deckland-campaign PRIVATE deckland_examples_flight)
 deckland_example_if_present(deckland-vision deckland_vision.cpp APRILTAG)
 
 # Plot and analysis scripts run with Debian's /usr/bin/python3 (python3-matplotlib, python3-numpy).
-foreach(script plot_landing.py plot_campaign.py deck_estimate.py)
+foreach(script plot_landing.py plot_campaign.py deck_estimate.py pad_estimate.py)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${script})
     configure_file(${script} ${CMAKE_CURRENT_BINARY_DIR}/${script} COPYONLY)
   endif()

@@ -3,8 +3,8 @@
 //   deckland-campaign [--sea-state LIST] [--hs LIST] [--drift LIST] [--drift-dir LIST(deg)]
 //                     [--transit LIST] [--wind LIST] [--wind-max M] [--gust-max M] [--latency LIST]
 //                     [--runs N] [--seed-base N] [--controller LIST] [--faults all|none|LIST]
-//                     [--oracle off|deck|deck-measured] [--accel-predictor] [--second-order-heave]
-//                     [--jobs N] [--json FILE|-] [--plot FILE.png] [--quiet] [--help]
+//                     [--oracle off|deck|deck-measured] [--pad-oracle] [--accel-predictor]
+//                     [--second-order-heave] [--jobs N] [--json FILE|-] [--plot FILE.png] [--quiet] [--help]
 //
 // Every cell of the grid (controller x sea state x drift x drift direction x
 // transit x wind x latency) is flown with --runs seeds. Per run, with
@@ -53,6 +53,10 @@ void usage() {
       "                       fed forward in Compensation instead of the estimate; deck-measured: the\n"
       "                       same only while the range sensor is beyond its dead zone. A diagnostic\n"
       "                       bound on what estimation costs, not a way to land\n"
+      "  --pad-oracle         the TRUE pad horizontal acceleration fed forward in Compensation instead of\n"
+      "                       deckland's estimate (times 1 + the simulated autopilot's velocity D gain,\n"
+      "                       which it needs to follow it exactly): the same kind of bound, for the\n"
+      "                       touchdown offset\n"
       "  --accel-predictor    deckland feeds the deck acceleration predictor's acceleration forward\n"
       "                       (LandingParams::deck_accel_prediction, off by default)\n"
       "  --second-order-heave deckland's heave filter models the deck acceleration as a second-order\n"
@@ -145,7 +149,7 @@ int main(int argc, char** argv) {
   sim::Faults faults;
   sim::DeckOracle oracle = sim::DeckOracle::Off;
   std::string json_path, plot_path;
-  bool quiet = false, accel_predictor = false, second_order_heave = false;
+  bool quiet = false, accel_predictor = false, second_order_heave = false, pad_oracle = false;
   std::string faults_arg = "none", oracle_arg = "off";
   for (int i = 1; i < argc; ++i) {
     const std::string flag = argv[i];
@@ -159,6 +163,10 @@ int main(int argc, char** argv) {
     }
     if (flag == "--accel-predictor") {
       accel_predictor = true;
+      continue;
+    }
+    if (flag == "--pad-oracle") {
+      pad_oracle = true;
       continue;
     }
     if (flag == "--second-order-heave") {
@@ -272,6 +280,7 @@ int main(int argc, char** argv) {
       o.scenario.latency_s = c.latency;
       o.scenario.faults = faults;
       o.scenario.deck_oracle = oracle;
+      o.scenario.pad_oracle = pad_oracle;
       o.deck_accel_prediction = accel_predictor;
       o.heave_second_order = second_order_heave;
       run.out = examples::fly(o, [](const sim::TickRecord&) {}, [](const LandingEvent&) {});
@@ -299,6 +308,9 @@ int main(int argc, char** argv) {
     std::printf("deck oracle '%s': the TRUE deck vertical motion fed forward to deckland (a diagnostic bound, not a\n"
                 "landing; paper and baseline send no vertical deck feed-forward and are unchanged)\n",
                 sim::to_string(oracle));
+  if (pad_oracle)
+    std::printf("pad oracle: the TRUE pad horizontal acceleration fed forward to deckland (a diagnostic bound, not a\n"
+                "landing; paper and baseline are unchanged)\n");
   std::printf("%-9s %-5s %-5s %-6s %-5s %-5s %-6s | %-6s %-13s | %-4s %-4s %-4s %-4s %-4s %-4s | %-11s | %-11s | %-5s\n",
               "ctrl", "Hs", "drift", "dir", "trans", "wind", "lat", "landed", "95% interval", "land", "hard", "miss",
               "roll", "abrt", "tout", "offset p50/95", "relvz p50/95", "t p50");
@@ -336,8 +348,9 @@ int main(int argc, char** argv) {
               wall, jobs, double(work.size()) / wall, sim_time, sim_time / wall);
   // JSON
   const auto write_json = [&](std::FILE* f) {
-    std::fprintf(f, "{\"landings\":%zu,\"wall_s\":%s,\"landings_per_s\":%s,\"deck_oracle\":\"%s\",\"accel_predictor\":%s,\"second_order_heave\":%s,\"cells\":[",
+    std::fprintf(f, "{\"landings\":%zu,\"wall_s\":%s,\"landings_per_s\":%s,\"deck_oracle\":\"%s\",\"pad_oracle\":%s,\"accel_predictor\":%s,\"second_order_heave\":%s,\"cells\":[",
                  work.size(), num(wall, 2).c_str(), num(double(work.size()) / wall, 2).c_str(), sim::to_string(oracle),
+                 pad_oracle ? "true" : "false",
                  accel_predictor ? "true" : "false", second_order_heave ? "true" : "false");
     for (std::size_t c = 0; c < cells.size(); ++c) {
       const Cell& ce = cells[c];
@@ -367,10 +380,10 @@ int main(int argc, char** argv) {
       char replay[512];
       std::snprintf(replay, sizeof replay,
                     "deckland-sim --seed %llu --hs %.17g --drift %.17g --drift-dir %.17g --transit %.17g --wind %.17g "
-                    "--wind-dir %.17g --gust %.17g --latency %.17g --controller %s --faults %s --oracle %s%s%s",
+                    "--wind-dir %.17g --gust %.17g --latency %.17g --controller %s --faults %s --oracle %s%s%s%s",
                     static_cast<unsigned long long>(r.seed), c.hs, c.drift, c.drift_dir_deg, c.transit, r.wind,
                     r.wind_dir / kDeg, r.gust, c.latency, examples::to_string(c.controller), faults_arg.c_str(),
-                    oracle_arg.c_str(), accel_predictor ? " --accel-predictor" : "",
+                    oracle_arg.c_str(), pad_oracle ? " --pad-oracle" : "", accel_predictor ? " --accel-predictor" : "",
                     second_order_heave ? " --second-order-heave" : "");
       std::fprintf(f,
                    "%s{\"cell\":%zu,\"seed\":%llu,\"wind_mps\":%s,\"outcome\":\"%s\",\"offset_m\":%s,\"pad_x_m\":%s,"

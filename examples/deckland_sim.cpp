@@ -4,8 +4,8 @@
 //                [--transit MPS] [--wind MPS] [--wind-dir DEG] [--gust MPS] [--latency S]
 //                [--start-offset M] [--duration S] [--controller deckland|paper|baseline]
 //                [--camera geometric|rendered] [--faults all|none|LIST] [--replay FILE]
-//                [--oracle off|deck|deck-measured] [--accel-predictor] [--second-order-heave]
-//                [--csv FILE] [--json]
+//                [--oracle off|deck|deck-measured] [--pad-oracle] [--accel-predictor]
+//                [--second-order-heave] [--csv FILE] [--json]
 //                [--plot FILE.png] [--quiet] [--help]
 //
 // Defaults reproduce the paper's reported run: sea state 3, lateral drift
@@ -48,6 +48,8 @@ void usage(std::FILE* f) {
                "  --replay FILE         vessel telemetry CSV: t,north,east,down,roll,pitch,yaw (rad); heave added\n"
                "  --oracle MODE         off (default), deck or deck-measured: the TRUE deck vertical motion fed\n"
                "                        forward in Compensation (a diagnostic bound; see deckland-campaign --help)\n"
+               "  --pad-oracle          the TRUE pad horizontal acceleration fed forward in Compensation (a\n"
+               "                        diagnostic bound for the touchdown offset; see deckland-campaign --help)\n"
                "  --accel-predictor     deckland feeds the deck acceleration predictor's acceleration forward\n"
                "                        (LandingParams::deck_accel_prediction, off by default)\n"
                "  --second-order-heave  deckland's heave filter models the deck acceleration as a second-order\n"
@@ -150,6 +152,10 @@ int main(int argc, char** argv) {
       o.deck_accel_prediction = true;
       continue;
     }
+    if (flag == "--pad-oracle") {
+      o.scenario.pad_oracle = true;
+      continue;
+    }
     if (i + 1 >= argc) fail("flag '" + flag + "' needs a value (see --help)");
     const std::string val = argv[++i];
     double d = 0.0;
@@ -219,6 +225,8 @@ int main(int argc, char** argv) {
   }
   if (!replay_path.empty() && o.scenario.deck_oracle != sim::DeckOracle::Off)
     fail("--oracle takes no --replay (a replayed deck's velocity is constant between its log samples)");
+  if (!replay_path.empty() && o.scenario.pad_oracle)
+    fail("--pad-oracle takes no --replay (a replayed deck's velocity is constant between its log samples)");
   if (!replay_path.empty()) {
     std::string err;
     if (!read_replay(replay_path, o.scenario.replay, err)) fail("--replay: " + err);
@@ -234,7 +242,8 @@ int main(int argc, char** argv) {
                  "t,state,uav_n,uav_e,uav_d,uav_vn,uav_ve,uav_vd,sp_n,sp_e,sp_d,sp_vn,sp_ve,sp_vd,deck_n,deck_e,deck_d,"
                  "deck_vn,deck_ve,deck_vd,deck_roll,deck_pitch,deck_yaw,tags_seen,range_m,rel_vz_est,rel_vz_true,"
                  "height_est,height_true,motors_off,deck_vd_est,autopilot_vd_ff,autopilot_ad_ff,deck_oracle,comp_phase,"
-                 "blind_hold,deck_accel_pred,autopilot_an_ff,autopilot_ae_ff,backoff_reason,dead_zone_floor,dead_zone_ceiling\n");
+                 "blind_hold,deck_accel_pred,autopilot_an_ff,autopilot_ae_ff,backoff_reason,dead_zone_floor,dead_zone_ceiling,"
+                 "nav_n,nav_e,pad_est_n,pad_est_e,pad_oracle\n");
   }
   if (!quiet && !json) {
     std::printf("deckland-sim: seed %llu, Hs %.2f m, drift %.2f m/s, controller %s, camera %s\n",
@@ -243,13 +252,15 @@ int main(int argc, char** argv) {
     if (o.scenario.deck_oracle != sim::DeckOracle::Off)
       std::printf("deck oracle '%s': the TRUE deck vertical motion fed forward (a diagnostic bound, not a landing)\n",
                   sim::to_string(o.scenario.deck_oracle));
+    if (o.scenario.pad_oracle)
+      std::printf("pad oracle: the TRUE pad horizontal acceleration fed forward (a diagnostic bound, not a landing)\n");
     if (o.heave_second_order) std::printf("heave filter: second-order deck acceleration model\n");
   }
   const auto on_tick = [&](const sim::TickRecord& r) {
     if (csv == nullptr) return;
     std::fprintf(csv,
                  "%.3f,%s,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%s,%s,%s,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.5f,%.5f,"
-                 "%.5f,%d,%s,%s,%.4f,%s,%.4f,%d,%s,%s,%s,%d,%d,%d,%d,%s,%s,%s,%d,%d\n",
+                 "%.5f,%d,%s,%s,%.4f,%s,%.4f,%d,%s,%s,%s,%d,%d,%d,%d,%s,%s,%s,%d,%d,%.4f,%.4f,%s,%s,%d\n",
                  r.t_s, to_string(r.state), r.uav_ned.x(), r.uav_ned.y(), r.uav_ned.z(), r.uav_v_ned.x(),
                  r.uav_v_ned.y(), r.uav_v_ned.z(), r.sp_ned.x(), r.sp_ned.y(), r.sp_ned.z(),
                  num(r.sp_v_ff_ned.x(), 4).c_str(), num(r.sp_v_ff_ned.y(), 4).c_str(), num(r.sp_v_ff_ned.z(), 4).c_str(),
@@ -260,7 +271,8 @@ int main(int argc, char** argv) {
                  num(r.autopilot_a_ff_ned.z(), 4).c_str(), r.deck_oracle_active ? 1 : 0, r.compensation_phase,
                  r.blind_hold ? 1 : 0, r.deck_accel_predicted ? 1 : 0, num(r.autopilot_a_ff_ned.x(), 4).c_str(),
                  num(r.autopilot_a_ff_ned.y(), 4).c_str(), to_string(r.backoff_reason), r.dead_zone_floor ? 1 : 0,
-                 r.dead_zone_ceiling ? 1 : 0);
+                 r.dead_zone_ceiling ? 1 : 0, r.nav_ned.x(), r.nav_ned.y(), num(r.pad_est_xy.x(), 4).c_str(),
+                 num(r.pad_est_xy.y(), 4).c_str(), r.pad_oracle_active ? 1 : 0);
   };
   const auto on_event = [&](const LandingEvent& e) {
     if (quiet || json) return;
@@ -275,12 +287,13 @@ int main(int argc, char** argv) {
   if (json) {
     std::printf("{\"outcome\":\"%s\",\"landed\":%s,\"time_to_land_s\":%s,\"touchdown_offset_m\":%s,"
                 "\"touchdown_rel_vz_mps\":%s,\"touchdown_tilt_deg\":%s,\"retries\":%d,\"sim_time_s\":%s,"
-                "\"wall_time_s\":%s,\"speedup\":%s,\"seed\":%llu,\"controller\":\"%s\",\"deck_oracle\":\"%s\",\"accel_predictor\":%s,\"second_order_heave\":%s,\"transitions\":[",
+                "\"wall_time_s\":%s,\"speedup\":%s,\"seed\":%llu,\"controller\":\"%s\",\"deck_oracle\":\"%s\",\"pad_oracle\":%s,\"accel_predictor\":%s,\"second_order_heave\":%s,\"transitions\":[",
                 sim::to_string(r.outcome), r.landed() ? "true" : "false", num(r.time_to_land_s, 2).c_str(),
                 num(td.offset_m, 4).c_str(), num(td.rel_vz_mps, 4).c_str(), num(td.tilt_deg, 2).c_str(), r.retries,
                 num(r.sim_time_s, 2).c_str(), num(out.wall_s, 4).c_str(), num(speedup, 0).c_str(),
                 static_cast<unsigned long long>(o.scenario.seed), examples::to_string(o.controller),
-                sim::to_string(o.scenario.deck_oracle), o.deck_accel_prediction ? "true" : "false",
+                sim::to_string(o.scenario.deck_oracle), o.scenario.pad_oracle ? "true" : "false",
+                o.deck_accel_prediction ? "true" : "false",
                 o.heave_second_order ? "true" : "false");
     for (std::size_t i = 0; i < out.events.size(); ++i) {
       const LandingEvent& e = out.events[i];

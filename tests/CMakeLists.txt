@@ -110,8 +110,14 @@ if(TARGET deckland-sim)
     COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:deckland-sim>;--second-order-heave;--json"
       "-DPATTERN=\"outcome\":\"landed\".*\"second_order_heave\":true"
       -P ${CMAKE_CURRENT_SOURCE_DIR}/examples/expect_stdout.cmake)
+  # the pad oracle switched on: named in the JSON, and the paper's run still lands
+  add_test(NAME deckland_sim_pad_oracle
+    COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:deckland-sim>;--pad-oracle;--json"
+      "-DPATTERN=\"outcome\":\"landed\".*\"pad_oracle\":true"
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/examples/expect_stdout.cmake)
   set_tests_properties(deckland_sim_same_seed_same_csv deckland_sim_bad_flag_exits_2 deckland_sim_default_landing_with_plot
-    deckland_sim_bad_oracle_exits_2 deckland_sim_accel_predictor deckland_sim_second_order_heave PROPERTIES LABELS "example")
+    deckland_sim_bad_oracle_exits_2 deckland_sim_accel_predictor deckland_sim_second_order_heave deckland_sim_pad_oracle
+    PROPERTIES LABELS "example")
 endif()
 if(TARGET deckland-campaign)
   # one landing, its JSON: every run carries the deckland-sim command that flies it again
@@ -125,8 +131,13 @@ if(TARGET deckland-campaign)
       "-DCMD=$<TARGET_FILE:deckland-campaign>;--runs;1;--jobs;1;--quiet;--second-order-heave;--json;-"
       "-DPATTERN=\"second_order_heave\":true.*\"replay\":\"deckland-sim [^\"]* --second-order-heave\""
       -P ${CMAKE_CURRENT_SOURCE_DIR}/examples/expect_stdout.cmake)
+  add_test(NAME deckland_campaign_json_replay_pad_oracle
+    COMMAND ${CMAKE_COMMAND}
+      "-DCMD=$<TARGET_FILE:deckland-campaign>;--runs;1;--jobs;1;--quiet;--pad-oracle;--json;-"
+      "-DPATTERN=\"pad_oracle\":true.*\"replay\":\"deckland-sim [^\"]* --pad-oracle\""
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/examples/expect_stdout.cmake)
   set_tests_properties(deckland_campaign_json_replay deckland_campaign_json_replay_second_order_heave
-    PROPERTIES LABELS "example")
+    deckland_campaign_json_replay_pad_oracle PROPERTIES LABELS "example")
 endif()
 if(TARGET deckland-deck-prediction)
   add_test(NAME deckland_deck_prediction_sway COMMAND deckland-deck-prediction --sway --seeds 1 --minutes 2)

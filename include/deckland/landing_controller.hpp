@@ -1064,7 +1064,7 @@ class LandingController {
           xy = out.p_xy_sp_m;
           if (p_.velocity_feedforward) {
             set_xy(vff, pad_v_);
-            set_xy(aff, pad_a_);
+            set_xy(aff, horizontal_accel_ff());
           }
         } else {
           xy = hold_xy_;
@@ -1236,13 +1236,19 @@ class LandingController {
     return p_.min_deck_clearance_m > Scalar(0) && std::isfinite(deck_z_);
   }
 
+  // The horizontal acceleration fed forward: the pad's, times (1 + Params::autopilot_xy_vel_d_acc), the
+  // share the autopilot's velocity-loop D term takes back off a vehicle that follows it.
+  [[nodiscard]] Vec2<Scalar> horizontal_accel_ff() const noexcept {
+    return (Scalar(1) + p_.autopilot_xy_vel_d_acc) * pad_a_;
+  }
+
   // Horizontal tracking, Eq. 4 (PI), with the pad's velocity and acceleration fed forward.
   Vec2<Scalar> track_xy(const Vec2<Scalar>& p_xy, Scalar dt, Vec3<Scalar>& vff, Vec3<Scalar>& aff) noexcept {
     if (!have_meas_) return p_xy;
     const auto out = pi_.step(p_xy, e_xy_, dt);
     if (p_.velocity_feedforward) {
       set_xy(vff, pad_v_);
-      set_xy(aff, pad_a_);
+      set_xy(aff, horizontal_accel_ff());
     }
     return out.p_xy_sp_m;
   }

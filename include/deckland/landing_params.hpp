@@ -300,6 +300,18 @@ struct LandingParams {
   /// Vertical position gain the host's autopilot applies to the setpoint
   /// (PX4 MPC_Z_P), 1/s; used to encode a velocity as a position offset.
   Scalar autopilot_z_p = Scalar(1.0);
+  /// 1: the D gain of the host autopilot's horizontal velocity loop on the vehicle's measured
+  /// acceleration (PX4 MPC_XY_VEL_D_ACC, 0.2 by default). That loop sets acceleration = feed-forward +
+  /// P e_v + I - D a_measured, so a vehicle that follows a fed-forward acceleration a exactly is short of
+  /// it by D a, and the P and I terms make that up only by trailing (e_v = D a / P: 0.11 m/s per m/s^2
+  /// with PX4's 1.8/s). With this set, the pad's horizontal acceleration is fed forward times (1 + this)
+  /// (horizontal_accel_ff()). 0 (the default): as estimated. Measured against sim::Px4PositionController
+  /// (PX4's defaults) with 0.2: sea states 3-4 on seeds 1-400 (4,800 landings) touchdown offset p95
+  /// 0.216 -> 0.206 m at sea state 3 and 0.267 -> 0.256 m at sea state 4, unsafe 2 -> 2, aborted 0 -> 1;
+  /// but all faults on seeds 1-4,500: unsafe 1 -> 3 (the 500 lost one, a hard contact through a
+  /// range gap). With the TRUE pad acceleration (sim::Scenario::pad_oracle) the same scaling is worth
+  /// 0.155 -> 0.128 m and 0.220 -> 0.174 m: it pays once the estimate is good; deckland's lags ~0.2 s.
+  Scalar autopilot_xy_vel_d_acc = Scalar(0);
 
   // ---------------------------------------------------------------- yaw
   YawMode yaw_mode = YawMode::Constant;
@@ -527,6 +539,9 @@ struct LandingParams {
       return {"", "final_descent_coast_min_height_m"};
     if (!(std::isfinite(max_touchdown_wait_s) && max_touchdown_wait_s >= Scalar(0))) return {"", "max_touchdown_wait_s"};
     if (!pos(autopilot_z_p)) return {"", "autopilot_z_p"};
+    if (!(std::isfinite(autopilot_xy_vel_d_acc) && autopilot_xy_vel_d_acc >= Scalar(0) &&
+          autopilot_xy_vel_d_acc <= Scalar(10)))
+      return {"", "autopilot_xy_vel_d_acc"};
     if (yaw_mode != YawMode::Constant && yaw_mode != YawMode::AlignWithVessel) return {"", "yaw_mode"};
     if (!std::isfinite(yaw_offset_rad)) return {"", "yaw_offset_rad"};
     if (!pos(yaw_rate_limit_radps)) return {"", "yaw_rate_limit_radps"};

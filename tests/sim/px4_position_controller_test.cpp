@@ -209,6 +209,44 @@ TEST(Px4PositionController, FeedForwardTracksAMovingSetpointWithSmallLag) {
   EXPECT_NEAR(ff.quad.velocity_ned().x(), 1.0, 0.01);
 }
 
+TEST(Px4PositionController, AnAccelerationFedForwardIsFollowedOnlyWhenScaledForTheDTerm) {
+  // GIVEN a setpoint swaying 0.2 m north with a 4 s period (0.49 m/s^2 of acceleration at its peak),
+  // its velocity fed forward, and its acceleration fed forward as it is or times (1 + MPC_XY_VEL_D_ACC):
+  // the velocity loop takes D times the vehicle's measured acceleration back off the set-point
+  const double w = 2.0 * kPi<double> / 4.0, amp = 0.2;
+  const double d = Px4PositionControllerParams{}.xy_vel_d_acc;
+  ASSERT_NEAR(d, 0.2, 1e-12);  // PX4's default
+  const auto sway = [&](double accel_scale) {
+    return [=](double t) {
+      PositionSetpoint s = position_sp({amp * std::sin(w * t), 0, -10});
+      s.velocity_ff_ned = Vec3<double>(amp * w * std::cos(w * t), 0, 0);
+      s.acceleration_ff_ned = Vec3<double>(-accel_scale * amp * w * w * std::sin(w * t), 0, 0);
+      return s;
+    };
+  };
+  // WHEN each is tracked for 20 s and the last 8 s (two periods, settled) are compared with it
+  const auto rms_error = [&](double accel_scale) {
+    Loop loop({0, 0, -10});
+    double sq = 0.0;
+    int n = 0;
+    loop.run(20.0, sway(accel_scale), Vec3<double>::Zero(), [&](const Loop& l) {
+      if (l.t < 12.0) return;
+      const double e = l.quad.position_ned().x() - amp * std::sin(w * l.t);
+      sq += e * e;
+      ++n;
+    });
+    return std::sqrt(sq / n);
+  };
+  const double as_is = rms_error(1.0), scaled = rms_error(1.0 + d), none = rms_error(0.0);
+  std::printf("0.2 m sway at 4 s: rms tracking error %.4f m with the acceleration times 1 + D, %.4f m as it is, "
+              "%.4f m without it\n", scaled, as_is, none);
+  // THEN as it is, the acceleration leaves a trailing error; times (1 + D) the vehicle follows the sway
+  // to within the attitude loop's lag
+  EXPECT_LT(as_is, 0.8 * none);
+  EXPECT_LT(scaled, 0.5 * as_is);
+  EXPECT_LT(scaled, 0.01);
+}
+
 TEST(Px4PositionController, IntegratorRejectsWind) {
   // GIVEN a vehicle holding position, WHEN a 5 m/s wind from the west sets in
   Loop loop({0, 0, -10});

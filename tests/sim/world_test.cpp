@@ -193,6 +193,51 @@ TEST(World, TheDeckOracleFeedsTheTrueDeckMotionOnlyWhereItSays) {
   EXPECT_GT(active_measured, 100);
 }
 
+TEST(World, ThePadOracleFeedsTheTruePadAccelerationScaledForTheAutopilot) {
+  // GIVEN the paper's run at sea state 3 (seed 2), flown with the pad oracle on
+  Scenario sc;
+  sc.seed = 2;
+  sc.pad_oracle = true;
+  const Flight f = fly(sc, LandingParams<double>{}, true);
+  const double scale = 1.0 + WorldParams{}.px4.xy_vel_d_acc;  // PX4's MPC_XY_VEL_D_ACC: 1.2
+  ASSERT_NEAR(scale, 1.2, 1e-12);
+  // THEN in Compensation, while deckland feeds a horizontal acceleration forward, the autopilot gets
+  // the pad's true horizontal acceleration times (1 + D) instead; the vertical axis and every velocity
+  // stay deckland's; elsewhere deckland's feed-forward stands untouched
+  int active = 0, compared = 0;
+  const TickRecord* prev = nullptr;
+  for (const TickRecord& r : f.ticks) {
+    ASSERT_FALSE(r.deck_oracle_active) << r.t_s;
+    ASSERT_TRUE(same_ff(r.autopilot_v_ff_ned, r.sp_v_ff_ned)) << r.t_s;
+    if (r.pad_oracle_active) {
+      ++active;
+      ASSERT_EQ(r.state, LandingState::Compensation) << r.t_s;
+      ASSERT_TRUE(std::isfinite(r.sp_a_ff_ned.x()) && std::isfinite(r.sp_a_ff_ned.y())) << r.t_s;
+      EXPECT_TRUE(same_axis(r.autopilot_a_ff_ned.z(), r.sp_a_ff_ned.z())) << r.t_s;
+      if (prev != nullptr && prev->pad_oracle_active) {
+        const Vec2<double> a_true = (r.pad_v_ned - prev->pad_v_ned).head<2>() / (r.t_s - prev->t_s);
+        EXPECT_NEAR(r.autopilot_a_ff_ned.x(), scale * a_true.x(), 0.06) << r.t_s;  // over 20 ms against 10 ms
+        EXPECT_NEAR(r.autopilot_a_ff_ned.y(), scale * a_true.y(), 0.06) << r.t_s;
+        ++compared;
+      }
+    } else {
+      ASSERT_TRUE(same_ff(r.autopilot_a_ff_ned, r.sp_a_ff_ned)) << r.t_s;
+      if (r.state == LandingState::Compensation) {
+        EXPECT_FALSE(std::isfinite(r.sp_a_ff_ned.x())) << r.t_s;
+      }
+    }
+    prev = &r;
+  }
+  EXPECT_GT(active, 100);
+  EXPECT_GT(compared, 100);
+  // AND without it the autopilot gets deckland's acceleration on every tick
+  sc.pad_oracle = false;
+  for (const TickRecord& r : fly(sc, LandingParams<double>{}, true).ticks) {
+    ASSERT_FALSE(r.pad_oracle_active) << r.t_s;
+    ASSERT_TRUE(same_ff(r.autopilot_a_ff_ned, r.sp_a_ff_ned)) << r.t_s;
+  }
+}
+
 TEST(World, TheDeckAccelerationPredictorIsFedForwardOnlyWhenSwitchedOn) {
   // GIVEN the paper's run at sea state 3 (seed 2), flown with the defaults and with
   // LandingParams::deck_accel_prediction on

@@ -1008,6 +1008,36 @@ TEST(LandingControllerScenario, TheAccelerationFedForwardFollowsTheSwayWithoutLa
   EXPECT_LT(agile, 0.6 * truth);
 }
 
+TEST(LandingControllerScenario, TheAccelerationFedForwardIsScaledForTheAutopilotsDTerm) {
+  // GIVEN the same swaying pad tracked twice from 6 m by a vehicle held still (so both flights get the
+  // same inputs), with the autopilot's velocity D gain unset (the default) and with PX4's 0.2
+  Params plain;
+  ASSERT_EQ(plain.autopilot_xy_vel_d_acc, 0.0);
+  Params with_d = plain;
+  with_d.autopilot_xy_vel_d_acc = 0.2;
+  Host a = host_tracking_a_swaying_pad(plain);
+  Host b = host_tracking_a_swaying_pad(with_d);
+  // WHEN both run on for 10 s
+  int compared = 0;
+  double largest = 0.0;
+  for (int i = 0; i < 500; ++i) {
+    a.run(0.02);
+    b.run(0.02);
+    ASSERT_EQ(a.c.state(), LandingState::Tracking);
+    ASSERT_EQ(b.c.state(), LandingState::Tracking);
+    const Vec2<double> aa = a.sp.acceleration_ff_ned.head<2>(), ab = b.sp.acceleration_ff_ned.head<2>();
+    ASSERT_TRUE(aa.allFinite() && ab.allFinite()) << a.t();
+    // THEN every acceleration fed forward is the pad's times 1.2, and nothing else differs
+    EXPECT_LT((ab - 1.2 * aa).norm(), 1e-12 * (1.0 + aa.norm())) << a.t();
+    EXPECT_EQ(a.sp.position_ned, b.sp.position_ned) << a.t();
+    EXPECT_EQ(a.sp.velocity_ff_ned.head<2>(), b.sp.velocity_ff_ned.head<2>()) << a.t();
+    largest = std::max(largest, aa.norm());
+    ++compared;
+  }
+  EXPECT_EQ(compared, 500);
+  EXPECT_GT(largest, 0.3);  // the sway's acceleration is there to scale (0.74 m/s^2 at its peak)
+}
+
 TEST(LandingControllerScenario, WhereTheCoastStartsTheVelocityFedForwardHasNoStep) {
   // GIVEN a swaying pad (0.47 m/s of sway speed along x at its peak) tracked from 6 m
   Host h = host_tracking_a_swaying_pad(Params());

@@ -113,6 +113,13 @@ struct Scenario {
   bool host_knows_deck_height = true;
   Faults faults{};
   DeckOracle deck_oracle = DeckOracle::Off;  ///< a diagnostic bound (see DeckOracle); Off to land
+  /// A diagnostic bound like deck_oracle, for the touchdown offset: in Compensation, while deckland
+  /// feeds a horizontal acceleration forward, the autopilot gets the pad's TRUE horizontal acceleration
+  /// instead (the pad's true velocity differenced over the physics tick) times (1 + the simulated
+  /// autopilot's Px4PositionControllerParams::xy_vel_d_acc), which that autopilot needs to follow it
+  /// exactly (LandingParams::autopilot_xy_vel_d_acc); position and velocity stay the controller's.
+  /// Other controllers: no effect. Replayed vessel motion takes none. False to land.
+  bool pad_oracle = false;
   /// Replayed vessel telemetry (t, north, east, down, roll, pitch, yaw); empty = synthetic motion.
   std::vector<TelemetrySample> replay{};
   bool replay_has_heave = false;

@@ -98,6 +98,14 @@ struct TickRecord {
   Vec3<double> autopilot_v_ff_ned = Vec3<double>::Constant(std::numeric_limits<double>::quiet_NaN());
   Vec3<double> autopilot_a_ff_ned = Vec3<double>::Constant(std::numeric_limits<double>::quiet_NaN());
   bool deck_oracle_active = false;               ///< Scenario::deck_oracle replaced the vertical feed-forward
+  bool pad_oracle_active = false;                ///< Scenario::pad_oracle replaced the horizontal acceleration
+  /// The host's navigation estimate of the vehicle position (what the controller was told; uav_ned plus
+  /// the simulated GNSS/EKF error) and the controller's pad centre in that frame (LandingTelemetry::pad_xy_m;
+  /// NaN without a pad estimate or outside LandingController). Their difference against pad_ned - uav_ned
+  /// is the error of the relative position the controller steers by; what is left of the touchdown
+  /// offset is the autopilot's tracking.
+  Vec3<double> nav_ned = Vec3<double>::Zero();
+  Vec2<double> pad_est_xy = Vec2<double>::Constant(std::numeric_limits<double>::quiet_NaN());
 };
 
 struct WorldParams {
@@ -185,10 +193,11 @@ class World {
     t_ += wp_.physics_dt_s;
     const VesselState vs = vessel_.state(t_);
     vessel_state_ = vs;
-    double az_true = std::numeric_limits<double>::quiet_NaN();  // Scenario::deck_oracle only; NaN on its first tick
-    if (sc_.deck_oracle != DeckOracle::Off) {
-      az_true = (vs.v_pad_world_mps.z() - oracle_prev_vz_mps_) / wp_.physics_dt_s;
-      oracle_prev_vz_mps_ = vs.v_pad_world_mps.z();
+    // the pad's true acceleration, for the oracles only; NaN on the first tick
+    Vec3<double> a_true = Vec3<double>::Constant(std::numeric_limits<double>::quiet_NaN());
+    if (sc_.deck_oracle != DeckOracle::Off || sc_.pad_oracle) {
+      a_true = (vs.v_pad_world_mps - oracle_prev_v_mps_) / wp_.physics_dt_s;
+      oracle_prev_v_mps_ = vs.v_pad_world_mps;
     }
     const Vec3<double> wind = wind_.step(wp_.physics_dt_s);
     if (!attached_) {
@@ -202,6 +211,7 @@ class World {
     VehicleState<double> host;
     host.t = t_;
     host.p_world_m = est.position_ned_m;
+    nav_p_ = est.position_ned_m;
     host.v_world_mps = est.velocity_ned_mps;
     host.world_q_body = Quat<double>(est.world_R_body);
     const double n0 = rng_.normal(0.0, wp_.accel_noise_sd_mps2);
@@ -219,13 +229,15 @@ class World {
     // the autopilot's position controller
     PositionSetpoint psp;
     oracle_active_ = false;
+    pad_oracle_active_ = false;
     if (sp_.valid) {
       psp.position_ned = sp_.position_ned;
       psp.velocity_ff_ned = sp_.velocity_ff_ned;
       psp.acceleration_ff_ned = sp_.acceleration_ff_ned;
       psp.yaw_rad = sp_.yaw_rad;
       psp.motors_off = sp_.motors_off;
-      oracle_active_ = apply_deck_oracle(vs, qs, az_true, psp);
+      oracle_active_ = apply_deck_oracle(vs, qs, a_true.z(), psp);
+      pad_oracle_active_ = apply_pad_oracle(a_true, psp);
     } else {
       psp.position_ned = qs.position_ned;  // no setpoint yet: the autopilot holds
     }
@@ -338,6 +350,22 @@ class World {
       if (sc_.deck_oracle == DeckOracle::VerticalMeasured && !ultrasonic_could_measure(vs, qs)) return false;
       psp.velocity_ff_ned.z() += vs.v_pad_world_mps.z() - tel.deck_vz_mps;
       psp.acceleration_ff_ned.z() = az_true_mps2;
+      return true;
+    }
+    return false;
+  }
+
+  // Scenario::pad_oracle: the pad's true horizontal acceleration, times (1 + the simulated autopilot's
+  // velocity-loop D gain), into the horizontal acceleration fed forward. True when it replaced it.
+  bool apply_pad_oracle([[maybe_unused]] const Vec3<double>& a_true, [[maybe_unused]] PositionSetpoint& psp) noexcept {
+    if constexpr (std::is_same_v<Controller, LandingController<double>>) {
+      if (!sc_.pad_oracle || !sc_.replay.empty() || ctrl_.state() != LandingState::Compensation) return false;
+      if (!std::isfinite(psp.acceleration_ff_ned.x()) || !std::isfinite(psp.acceleration_ff_ned.y()) ||
+          !std::isfinite(a_true.x()) || !std::isfinite(a_true.y()))
+        return false;
+      const double scale = 1.0 + wp_.px4.xy_vel_d_acc;  // what that autopilot needs to follow it exactly
+      psp.acceleration_ff_ned.x() = scale * a_true.x();
+      psp.acceleration_ff_ned.y() = scale * a_true.y();
       return true;
     }
     return false;
@@ -553,10 +581,13 @@ class World {
       rec_.deck_accel_predicted = ctrl_.telemetry().deck_accel_predicted;
       rec_.dead_zone_floor = ctrl_.telemetry().dead_zone_floor;
       rec_.dead_zone_ceiling = ctrl_.telemetry().dead_zone_ceiling;
+      rec_.pad_est_xy = ctrl_.telemetry().pad_xy_m;
     }
     rec_.autopilot_v_ff_ned = psp_.velocity_ff_ned;
     rec_.autopilot_a_ff_ned = psp_.acceleration_ff_ned;
     rec_.deck_oracle_active = oracle_active_;
+    rec_.pad_oracle_active = pad_oracle_active_;
+    rec_.nav_ned = nav_p_;
     control_tick_last_ = control_tick_;
     control_tick_ = false;
   }
@@ -610,8 +641,11 @@ class World {
   double contact_yaw_offset_ = 0.0;
   double t_ = 0.0, t_next_control_ = 0.0, t_next_fix_ = 0.0, last_release_ = 0.0;
   double last_range_ = std::numeric_limits<double>::quiet_NaN();
-  double oracle_prev_vz_mps_ = std::numeric_limits<double>::quiet_NaN();  ///< true pad NED vz one physics tick ago
+  Vec3<double> nav_p_ = Vec3<double>::Zero();  ///< the host's latest position estimate (TickRecord::nav_ned)
+  /// true pad NED velocity one physics tick ago (the oracles only)
+  Vec3<double> oracle_prev_v_mps_ = Vec3<double>::Constant(std::numeric_limits<double>::quiet_NaN());
   bool oracle_active_ = false;
+  bool pad_oracle_active_ = false;
   PositionSetpoint psp_{};  ///< what the autopilot was sent last
   double done_after_ = std::numeric_limits<double>::quiet_NaN();
   double t_aborted_ = std::numeric_limits<double>::quiet_NaN();
