@@ -477,6 +477,7 @@ struct LandingParams {
     p.heave.reinit_consistency_rate_mps = Scalar(0);  // a fixed consistency tolerance, no cross-source restart
     p.heave.reinit_consistency_sd = Scalar(0);
     p.heave.reinit_cross_source_s = 0.0;
+    p.pad_tracker.retract_window_s = 0.0;     // no fused pose is retracted either
     p.fsm.compensation_height_m = 0.65;         // the ultrasonic (0.1 m above the gear) trusted under 0.75 m
     p.fsm.tracking_height_m = 0.55;
     p.fsm.touchdown_height_m = 0.05;            // "very low" thresholds: the motors cut 5 cm above the pad

@@ -162,6 +162,52 @@ TEST(PadTracker, FlippedFramesAmongTheTrueOnesNeverSeedTheRestart) {
   expect_restart_on_the_true_frame(tr, t += 0.05);
 }
 
+TEST(PadTracker, AWrongPoseTheNextOneContradictsIsRetracted) {
+  // GIVEN a track of a pad at rest at (1, 1), seen at 20 Hz with 5 mm noise (a camera 0.3 m over it),
+  // then 0.1 s without a frame
+  PadTrackerParams<double> q;
+  q.min_position_sd_m = 0.005;  // LandingParams' floor
+  const auto at_rest = [&](double window_s, double& t) {
+    PadTrackerParams<double> w = q;
+    w.retract_window_s = window_s;
+    PadTracker<double> tr(w);
+    for (int i = 0; i < 40; ++i, t += 0.05) EXPECT_TRUE(accepted(tr.update(measurement(t, Vec2<double>(1, 1), 0, 0.005))));
+    t += 0.1;
+    return tr;
+  };
+  double t = 0.0, t_twin = 0.0, t_off = 0.0;
+  PadTracker<double> tr = at_rest(q.retract_window_s, t);
+  PadTracker<double> twin = at_rest(q.retract_window_s, t_twin);
+  PadTracker<double> off = at_rest(0.0, t_off);
+  ASSERT_EQ(q.retract_window_s, 0.15);
+  // WHEN one pose 5 cm off comes (a planar-pose flip of a single tag): inside the gate after the gap
+  const PadInWorld<double> wrong = measurement(t, Vec2<double>(1.05, 1), 0, 0.005);
+  ASSERT_EQ(tr.update(wrong), Status::Ok);
+  ASSERT_EQ(off.update(wrong), Status::Ok);
+  ASSERT_GT(tr.velocity().x(), 0.25) << "precondition: the wrong pose turned the track's velocity";
+  // THEN without the retraction the four true poses after it are refused while the track runs away
+  for (int i = 1; i <= 4; ++i) EXPECT_EQ(off.update(measurement(t + 0.05 * i, Vec2<double>(1, 1), 0, 0.005)), Status::GateRejected);
+  EXPECT_GT(off.position_at(t + 0.2).x(), 1.1);
+  // AND with it the first true pose retracts the wrong one: the track is, to round-off, the twin's
+  // that never saw it, and the next poses are fused
+  EXPECT_EQ(tr.update(measurement(t + 0.05, Vec2<double>(1, 1), 0, 0.005)), Status::Ok);
+  EXPECT_EQ(tr.retractions(), 1u);
+  EXPECT_EQ(twin.update(measurement(t + 0.05, Vec2<double>(1, 1), 0, 0.005)), Status::Ok);
+  EXPECT_LT((tr.position_at(t + 0.05) - twin.position_at(t + 0.05)).norm(), 1e-9);
+  EXPECT_LT((tr.velocity() - twin.velocity()).norm(), 1e-9);
+  // (its covariance was propagated over two steps, the twin's over one)
+  EXPECT_LT((tr.covariance() - twin.covariance()).norm(), 1e-6 * twin.covariance().norm());
+  for (int i = 2; i <= 4; ++i) EXPECT_EQ(tr.update(measurement(t + 0.05 * i, Vec2<double>(1, 1), 0, 0.005)), Status::Ok);
+  EXPECT_NEAR(tr.position_at(t + 0.2).x(), 1.0, 0.002);
+  EXPECT_EQ(tr.retractions(), 1u);
+  // AND a true pose that comes only after the window (0.15 s) retracts nothing
+  double t_late = 0.0;
+  PadTracker<double> late = at_rest(q.retract_window_s, t_late);
+  ASSERT_EQ(late.update(measurement(t_late, Vec2<double>(1.05, 1), 0, 0.005)), Status::Ok);
+  EXPECT_EQ(late.update(measurement(t_late + 0.2, Vec2<double>(1, 1), 0, 0.005)), Status::GateRejected);
+  EXPECT_EQ(late.retractions(), 0u);
+}
+
 TEST(PadTracker, AJumpOfHeadingAndPositionTogetherRestartsTheTrack) {
   // GIVEN a track of a pad at rest at (1, 1), heading 0
   double t = 0.0;

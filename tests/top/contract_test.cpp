@@ -1992,6 +1992,9 @@ TEST(Contract, ParamsPadTrackerValidate) {
       {[](P& p) { p.reinit_after = 0; }, "reinit_after"},
       {[](P& p) { p.max_gap_s = 0.0; }, "max_gap_s"},
       {[](P& p) { p.max_gap_s = kNaN; }, "max_gap_s"},
+      {[](P& p) { p.retract_window_s = -0.1; }, "retract_window_s"},
+      {[](P& p) { p.retract_window_s = kNaN; }, "retract_window_s"},
+      {[](P& p) { p.retract_window_s = 61.0; }, "retract_window_s"},
   });
 }
 

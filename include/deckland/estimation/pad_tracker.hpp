@@ -16,6 +16,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 
 #include "deckland/core/covariance.hpp"
 #include "deckland/core/frames.hpp"
@@ -43,6 +44,17 @@ struct PadTrackerParams {
   Scalar gate_nis = Scalar(13.8);           ///< chi-square gate, 2 dof (99.9 %)
   int reinit_after = 5;                     ///< consecutive gate rejections that re-initialise (position; yaw alike)
   double max_gap_s = 3.0;                   ///< longer without a measurement: re-initialise, s
+  /// s: for this long after a position is fused, and until another one is, the track also carries its
+  /// state without that position (propagated alongside). A position the gate then refuses, that this
+  /// state lets through and explains better than it explained the fused one (NIS + ln det S smaller:
+  /// the likelihood ratio of "the fused one was wrong" to "this one is"), replaces it: the fused one is
+  /// retracted and this one fused (Ok; counted in retractions()). The position so fused is not
+  /// retractable itself; the heading is not retracted. Traced from the fault campaign's seed 9013: in
+  /// the hold 0.2 m over the deck, one single-tag pose 7 cm off (a planar-pose flip) was fused, turned
+  /// the track's velocity by 0.35 m/s, and the two true poses after it failed the gate; the camera
+  /// then lost the pad and the coast carried the estimate away from the pad at 0.8 m/s while a gust
+  /// blew the vehicle onto the roll-bar. 0: off.
+  double retract_window_s = 0.15;
 
   [[nodiscard]] const char* validate() const noexcept {
     auto pos = [](Scalar v) { return std::isfinite(v) && v > Scalar(0); };
@@ -55,6 +67,8 @@ struct PadTrackerParams {
     if (!pos(gate_nis)) return "gate_nis";
     if (reinit_after < 1) return "reinit_after";
     if (!(std::isfinite(max_gap_s) && max_gap_s > 0.0)) return "max_gap_s";
+    if (!(std::isfinite(retract_window_s) && retract_window_s >= 0.0 && retract_window_s <= 60.0))
+      return "retract_window_s";
     return nullptr;
   }
 };
@@ -82,6 +96,7 @@ class PadTracker {
   void reset() noexcept {
     initialised_ = false;
     rejections_ = yaw_rejections_ = 0;
+    alt_valid_ = false;
   }
 
   /// Fuses one vision measurement. Returns Ok, Reinitialized (first one,
@@ -128,6 +143,7 @@ class PadTracker {
     }
     predict(Scalar(m.t_exposure - t_));
     t_ = m.t_exposure;
+    if (alt_valid_ && !(t_ - t_suspect_ <= p_.retract_window_s)) alt_valid_ = false;
     // The heading first: a pose whose heading the gate refuses is wrong as a whole (a tag's
     // corners in the wrong order turn it by 90 deg and carry the pad centre along the tag's
     // lever arm), so it moves nothing and is no seed for a restart. A heading the gate takes ends
@@ -144,11 +160,29 @@ class PadTracker {
     }
     Eigen::Matrix<Scalar, 2, 6> H = Eigen::Matrix<Scalar, 2, 6>::Zero();
     H(0, 0) = H(1, 1) = Scalar(1);
-    const Vec2<Scalar> innov = z - x_.template head<2>();
-    const Mat2<Scalar> S = P_.template topLeftCorner<2, 2>() + R;
-    const Mat2<Scalar> S_inv = S.inverse();
+    Vec2<Scalar> innov = z - x_.template head<2>();
+    Mat2<Scalar> S = P_.template topLeftCorner<2, 2>() + R;
+    Mat2<Scalar> S_inv = S.inverse();
     const Scalar nis = innov.dot(S_inv * innov);  // S is positive definite: R is, after the floor
-    if (!(nis <= p_.gate_nis)) {
+    bool retracting = false;
+    if (!(nis <= p_.gate_nis) && alt_valid_) {
+      // (retract_window_s) the state without the last fused position, against this one
+      const Vec2<Scalar> innov_alt = z - x_alt_.template head<2>();
+      const Mat2<Scalar> S_alt = P_alt_.template topLeftCorner<2, 2>() + R;
+      const Mat2<Scalar> S_alt_inv = S_alt.inverse();
+      const Scalar nis_alt = innov_alt.dot(S_alt_inv * innov_alt);
+      if (nis_alt <= p_.gate_nis && nis_alt + std::log(S_alt.determinant()) < suspect_score_) {
+        x_ = x_alt_;
+        P_ = P_alt_;
+        innov = innov_alt;
+        S = S_alt;
+        S_inv = S_alt_inv;
+        retracting = true;
+        alt_valid_ = false;
+        ++retractions_;
+      }
+    }
+    if (!retracting && !(nis <= p_.gate_nis)) {
       if (++rejections_ >= p_.reinit_after) {
         // The pad really is there (a jump of the host's own estimate, say):
         // restart on it, keeping its motion (the vessel's velocity did not jump).
@@ -163,6 +197,13 @@ class PadTracker {
       return Status::GateRejected;
     }
     rejections_ = 0;
+    if (!retracting && p_.retract_window_s > 0.0) {
+      x_alt_ = x_;
+      P_alt_ = P_;
+      suspect_score_ = nis + std::log(S.determinant());
+      t_suspect_ = t_;
+      alt_valid_ = true;
+    }
     const Eigen::Matrix<Scalar, 6, 2> K = P_ * H.transpose() * S_inv;
     x_ += K * innov;
     const Mat6s I_KH = Mat6s::Identity() - K * H;
@@ -201,6 +242,8 @@ class PadTracker {
   [[nodiscard]] int consecutive_rejections() const noexcept { return rejections_; }
   /// Consecutive headings the yaw gate refused; the reinit_after-th re-initialises the yaw on it.
   [[nodiscard]] int consecutive_yaw_rejections() const noexcept { return yaw_rejections_; }
+  /// Fused positions retracted so far (Params::retract_window_s).
+  [[nodiscard]] std::uint32_t retractions() const noexcept { return retractions_; }
 
  private:
   // Extrapolation is bounded to max_gap_s: beyond it nothing is known anyway.
@@ -235,6 +278,7 @@ class PadTracker {
     t_ = m.t_exposure;
     initialised_ = true;
     rejections_ = 0;
+    alt_valid_ = false;
   }
   void initialise_yaw(Scalar yaw) noexcept {
     yaw_ = yaw;
@@ -257,6 +301,11 @@ class PadTracker {
     x_ = F * x_;
     P_ = F * P_ * F.transpose() + Q;
     symmetrize(P_);
+    if (alt_valid_) {
+      x_alt_ = F * x_alt_;
+      P_alt_ = F * P_alt_ * F.transpose() + Q;
+      symmetrize(P_alt_);
+    }
     yaw_ = wrap_angle<Scalar>(yaw_ + dt * yaw_rate_);
     Mat2<Scalar> Fy;
     Fy << Scalar(1), dt, Scalar(0), Scalar(1);
@@ -277,6 +326,13 @@ class PadTracker {
   bool initialised_ = false;
   int rejections_ = 0;
   int yaw_rejections_ = 0;
+  // the state without the last fused position (Params::retract_window_s)
+  Vec6s x_alt_ = Vec6s::Zero();
+  Mat6s P_alt_ = Mat6s::Identity();
+  Scalar suspect_score_ = Scalar(0);
+  TimeS t_suspect_ = 0.0;
+  bool alt_valid_ = false;
+  std::uint32_t retractions_ = 0;
 };
 
 }  // namespace deckland
