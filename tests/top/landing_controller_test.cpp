@@ -2425,6 +2425,13 @@ Host host_in_dead_zone(bool bounds, double heave_amp_m) {
   return h;
 }
 
+/// In the final descent with no range reading accepted for heave.healthy_range_age_s: where the
+/// dead-zone bounds act.
+bool unmeasured_in_final_descent(Host& h) {
+  if (h.c.state() != LandingState::Compensation || h.c.telemetry().compensation_phase != 2) return false;
+  return !(h.t() - h.c.heave_filter().last_range_time() <= h.c.params().heave.healthy_range_age_s);
+}
+
 TEST(LandingControllerScenario, InTheDeadZoneAPredictedDeckAboveTheGearIsPutAtTheGear) {
   double min_height_m[2] = {kInf, kInf}, min_true_m[2] = {kInf, kInf}, max_deck_vz_error[2] = {0.0, 0.0};
   double t_touch[2] = {kNaN, kNaN}, contact_mps[2] = {kNaN, kNaN};
@@ -2434,7 +2441,6 @@ TEST(LandingControllerScenario, InTheDeadZoneAPredictedDeckAboveTheGearIsPutAtTh
     // GIVEN a vehicle in the final descent over a deck heaving +-0.2 m, the wave model warmed up
     Host h = host_in_dead_zone(floor, 0.2);
     if (::testing::Test::HasFailure()) return;
-    const Params& params = h.c.params();
     // WHEN, with the gear 0.08 m over it (the ultrasonic in its dead zone, the camera too close to see
     // a whole tag), the deck starts falling off the wave as fast as the vehicle descends: the range
     // readings stay in the dead zone, the heave filter has nothing to fuse, and the deck predictor
@@ -2452,8 +2458,7 @@ TEST(LandingControllerScenario, InTheDeadZoneAPredictedDeckAboveTheGearIsPutAtTh
         break;
       }
       const auto& tel = h.c.telemetry();
-      if (h.c.state() != LandingState::Compensation || tel.compensation_phase != 2) continue;
-      if (h.t() - h.c.heave_filter().last_range_time() <= params.heave.healthy_range_age_s) continue;
+      if (!unmeasured_in_final_descent(h)) continue;
       floored[k] += tel.dead_zone_floor ? 1 : 0;
       min_height_m[k] = std::min(min_height_m[k], tel.height_m);
       min_true_m[k] = std::min(min_true_m[k], h.gear_height_m());
@@ -2490,7 +2495,6 @@ TEST(LandingControllerScenario, InTheDeadZoneAPredictedDeckFartherThanTheDeadZon
     // GIVEN a vehicle in the final descent over a deck heaving +-0.4 m, the wave model warmed up
     Host h = host_in_dead_zone(ceiling, 0.4);
     if (::testing::Test::HasFailure()) return;
-    const Params& params = h.c.params();
     // WHEN, with the gear 0.08 m over it (the ultrasonic in its dead zone, no tag in view), the deck
     // rises 0.3 m/s faster than its wave and carries the vehicle up with it (the gear stays in the
     // dead zone; its autopilot does not follow the setpoints), while the deck predictor, filling the
@@ -2505,8 +2509,7 @@ TEST(LandingControllerScenario, InTheDeadZoneAPredictedDeckFartherThanTheDeadZon
       h.tick();
       ASSERT_FALSE(h.touching);
       const auto& tel = h.c.telemetry();
-      if (h.c.state() != LandingState::Compensation || tel.compensation_phase != 2) continue;
-      if (h.t() - h.c.heave_filter().last_range_time() <= params.heave.healthy_range_age_s) continue;
+      if (!unmeasured_in_final_descent(h)) continue;
       ++filled[k];
       ceiled[k] += tel.dead_zone_ceiling ? 1 : 0;
       EXPECT_FALSE(tel.dead_zone_floor);

@@ -160,23 +160,16 @@ class PadTracker {
     }
     Eigen::Matrix<Scalar, 2, 6> H = Eigen::Matrix<Scalar, 2, 6>::Zero();
     H(0, 0) = H(1, 1) = Scalar(1);
-    Vec2<Scalar> innov = z - x_.template head<2>();
-    Mat2<Scalar> S = P_.template topLeftCorner<2, 2>() + R;
-    Mat2<Scalar> S_inv = S.inverse();
-    const Scalar nis = innov.dot(S_inv * innov);  // S is positive definite: R is, after the floor
+    Innovation in = innovation(x_, P_, z, R);
+    const Scalar nis = in.nis;
     bool retracting = false;
     if (!(nis <= p_.gate_nis) && alt_valid_) {
       // (retract_window_s) the state without the last fused position, against this one
-      const Vec2<Scalar> innov_alt = z - x_alt_.template head<2>();
-      const Mat2<Scalar> S_alt = P_alt_.template topLeftCorner<2, 2>() + R;
-      const Mat2<Scalar> S_alt_inv = S_alt.inverse();
-      const Scalar nis_alt = innov_alt.dot(S_alt_inv * innov_alt);
-      if (nis_alt <= p_.gate_nis && nis_alt + std::log(S_alt.determinant()) < suspect_score_) {
+      const Innovation alt = innovation(x_alt_, P_alt_, z, R);
+      if (alt.nis <= p_.gate_nis && alt.nis + std::log(alt.S.determinant()) < suspect_score_) {
         x_ = x_alt_;
         P_ = P_alt_;
-        innov = innov_alt;
-        S = S_alt;
-        S_inv = S_alt_inv;
+        in = alt;
         retracting = true;
         alt_valid_ = false;
         ++retractions_;
@@ -200,12 +193,12 @@ class PadTracker {
     if (!retracting && p_.retract_window_s > 0.0) {
       x_alt_ = x_;
       P_alt_ = P_;
-      suspect_score_ = nis + std::log(S.determinant());
+      suspect_score_ = nis + std::log(in.S.determinant());
       t_suspect_ = t_;
       alt_valid_ = true;
     }
-    const Eigen::Matrix<Scalar, 6, 2> K = P_ * H.transpose() * S_inv;
-    x_ += K * innov;
+    const Eigen::Matrix<Scalar, 6, 2> K = P_ * H.transpose() * in.S_inv;
+    x_ += K * in.y;
     const Mat6s I_KH = Mat6s::Identity() - K * H;
     P_ = I_KH * P_ * I_KH.transpose() + K * R * K.transpose();  // Joseph form
     symmetrize(P_);
@@ -251,6 +244,22 @@ class PadTracker {
   [[nodiscard]] Scalar clamp_dt(TimeS t) const noexcept {
     if (!params_ok_ || !std::isfinite(t)) return Scalar(0);
     return Scalar(std::clamp(t - t_, 0.0, p_.max_gap_s));
+  }
+  // A position z (covariance R) against a state (x, P): its innovation, the innovation covariance
+  // (positive definite: R is, after the floor), its inverse and the NIS.
+  struct Innovation {
+    Vec2<Scalar> y;
+    Mat2<Scalar> S, S_inv;
+    Scalar nis;
+  };
+  [[nodiscard]] static Innovation innovation(const Vec6s& x, const Mat6s& P, const Vec2<Scalar>& z,
+                                             const Mat2<Scalar>& R) noexcept {
+    Innovation in;
+    in.y = z - x.template head<2>();
+    in.S = P.template topLeftCorner<2, 2>() + R;
+    in.S_inv = in.S.inverse();
+    in.nis = in.y.dot(in.S_inv * in.y);
+    return in;
   }
   [[nodiscard]] Vec6s extrapolate(TimeS t) const noexcept {
     const Scalar dt = clamp_dt(t);
