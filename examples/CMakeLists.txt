@@ -28,9 +28,7 @@ macro(deckland_example_if_present target source)
   endif()
 endmacro()
 
-deckland_example_if_present(deckland-fuse-demo fuse_demo.cpp)
 deckland_example_if_present(deckland-fusion-accuracy fusion_accuracy.cpp)
-deckland_example_if_present(deckland-embed embed.cpp)
 deckland_example_if_present(deckland-fsm-diagram fsm_diagram.cpp)
 deckland_example_if_present(deckland-deck-prediction deck_prediction.cpp)
 # One simulated flight (flight.cpp), compiled once for both programs that fly.

@@ -573,6 +573,7 @@ class LandingController {
       m.cov_e_world += s_att * s_att * (Mat3<Scalar>::Identity() - u * u.transpose()) +
                        p_.vehicle_position_sd_m * p_.vehicle_position_sd_m * Mat3<Scalar>::Identity();
     }
+    const std::uint32_t retracted_before = pad_.retractions();
     const Status track_status = pad_.update(m);
     Status ts = track_status;
     if (ts == Status::GateRejected && !p_.gate_pad_measurements) ts = Status::Ok;
@@ -580,7 +581,7 @@ class LandingController {
       count_frame(false);
       return ts;
     }
-    feed_feedforward_track(m, track_status);
+    feed_feedforward_track(m, track_status, pad_.retractions() != retracted_before);
     meas_ = m;
     meas_vehicle_ = at;
     tel_.last_pad_measurement_m = m.p_pad_world_m;
@@ -653,11 +654,13 @@ class LandingController {
   // track: not one its gate refused (taken only because gate_pad_measurements is off: the main track
   // was not corrected by it either). When the main track restarts, this one does: the main track keeps
   // its motion through a restart, this one starts from rest and is not fed forward until it has had
-  // feedforward_accel_tau_s of measurements (feedforward_track_current).
-  void feed_feedforward_track(const PadInWorld<Scalar>& m, Status track_status) noexcept {
+  // feedforward_accel_tau_s of measurements (feedforward_track_current). A position the main track
+  // retracted on this one (retracted) this one retracts too: it was fed it.
+  void feed_feedforward_track(const PadInWorld<Scalar>& m, Status track_status, bool retracted) noexcept {
     if (!(p_.feedforward_accel_sd_mps2 > Scalar(0)) || !p_.velocity_feedforward) return;
     if (track_status != Status::Ok && track_status != Status::Reinitialized) return;
     if (track_status == Status::Reinitialized) pad_ff_.reset();
+    if (retracted) static_cast<void>(pad_ff_.retract_last());
     // with the main track's heading (its own would refuse the whole pose while it lags a heading
     // the main track just restarted on; only its acceleration is used)
     PadInWorld<Scalar> m_ff = m;

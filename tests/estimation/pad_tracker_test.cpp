@@ -208,6 +208,55 @@ TEST(PadTracker, AWrongPoseTheNextOneContradictsIsRetracted) {
   EXPECT_EQ(late.retractions(), 0u);
 }
 
+TEST(PadTracker, RetractLastGoesBackToTheStateWithoutTheLastPosition) {
+  // GIVEN two tracks of a pad at rest at (1, 1), seen at 20 Hz with 5 mm noise, then 0.1 s without a frame
+  PadTrackerParams<double> q;
+  q.min_position_sd_m = 0.005;
+  double t = 0.0;
+  PadTracker<double> tr(q), twin(q);
+  EXPECT_EQ(tr.retract_last(), Status::NotInitialized) << "nothing fused yet";
+  for (int i = 0; i < 40; ++i, t += 0.05) {
+    ASSERT_TRUE(accepted(tr.update(measurement(t, Vec2<double>(1, 1), 0, 0.005))));
+    ASSERT_TRUE(accepted(twin.update(measurement(t, Vec2<double>(1, 1), 0, 0.005))));
+  }
+  t += 0.1;
+  // WHEN one of them fuses a pose 5 cm off, and is then told to retract it
+  ASSERT_EQ(tr.update(measurement(t, Vec2<double>(1.05, 1), 0, 0.005)), Status::Ok);
+  ASSERT_GT(tr.velocity().x(), 0.25);
+  EXPECT_EQ(tr.retract_last(), Status::Ok);
+  // THEN it is the twin that never saw the pose, propagated to the pose's stamp, and counts it
+  EXPECT_EQ(tr.retractions(), 1u);
+  EXPECT_LT((tr.position_at(t) - twin.position_at(t)).norm(), 1e-9);
+  EXPECT_LT((tr.velocity_at(t) - twin.velocity_at(t)).norm(), 1e-9);
+  EXPECT_EQ(tr.last_update_s(), t);
+  // AND the next true pose finds both alike
+  ASSERT_EQ(tr.update(measurement(t + 0.05, Vec2<double>(1, 1), 0, 0.005)), Status::Ok);
+  ASSERT_EQ(twin.update(measurement(t + 0.05, Vec2<double>(1, 1), 0, 0.005)), Status::Ok);
+  EXPECT_LT((tr.position_at(t + 0.05) - twin.position_at(t + 0.05)).norm(), 1e-9);
+  EXPECT_LT((tr.velocity() - twin.velocity()).norm(), 1e-9);
+  // AND a second retraction without a newer fused position, or with the window off, changes nothing
+  ASSERT_EQ(tr.retract_last(), Status::Ok) << "the pose just fused is retractable";
+  EXPECT_EQ(tr.retract_last(), Status::NotInitialized);
+  EXPECT_EQ(tr.retractions(), 2u);
+  // AND nor does one after a restart, or past the window (a refused spike 0.2 s after the last fused
+  // position carried the track on)
+  ASSERT_EQ(tr.update(measurement(t + 10.0, Vec2<double>(1, 1), 0, 0.005)), Status::Reinitialized);
+  EXPECT_EQ(tr.retract_last(), Status::NotInitialized);
+  ASSERT_EQ(tr.update(measurement(t + 10.05, Vec2<double>(1, 1), 0, 0.005)), Status::Ok);
+  ASSERT_EQ(tr.update(measurement(t + 10.25, Vec2<double>(4, 1), 0, 0.005)), Status::GateRejected);
+  EXPECT_EQ(tr.retract_last(), Status::NotInitialized);
+  EXPECT_EQ(tr.retractions(), 2u);
+  PadTrackerParams<double> w = q;
+  w.retract_window_s = 0.0;
+  PadTracker<double> off(w);
+  ASSERT_TRUE(accepted(off.update(measurement(0.0, Vec2<double>(1, 1), 0, 0.005))));
+  ASSERT_TRUE(accepted(off.update(measurement(0.05, Vec2<double>(1.05, 1), 0, 0.005))));
+  const Vec2<double> before = off.position_at(0.05);
+  EXPECT_EQ(off.retract_last(), Status::NotInitialized);
+  EXPECT_EQ(off.position_at(0.05), before);
+  EXPECT_EQ(off.retractions(), 0u);
+}
+
 TEST(PadTracker, AJumpOfHeadingAndPositionTogetherRestartsTheTrack) {
   // GIVEN a track of a pad at rest at (1, 1), heading 0
   double t = 0.0;

@@ -235,8 +235,21 @@ class PadTracker {
   [[nodiscard]] int consecutive_rejections() const noexcept { return rejections_; }
   /// Consecutive headings the yaw gate refused; the reinit_after-th re-initialises the yaw on it.
   [[nodiscard]] int consecutive_yaw_rejections() const noexcept { return yaw_rejections_; }
-  /// Fused positions retracted so far (Params::retract_window_s).
+  /// Fused positions retracted so far (Params::retract_window_s), by update() or retract_last().
   [[nodiscard]] std::uint32_t retractions() const noexcept { return retractions_; }
+  /// Retract the last fused position, as update() does on a contradicting one: go back to the state
+  /// without it (propagated to last_update_s()), if the track still holds it (Params::retract_window_s
+  /// after it, before another position was fused, and before a restart); the heading stays. For a
+  /// track fed what another one took, which retracted it (LandingController's feed-forward track).
+  /// Ok; NotInitialized with no such state (nothing changes).
+  [[nodiscard]] Status retract_last() noexcept {
+    if (!initialised_ || !alt_valid_ || !(t_ - t_suspect_ <= p_.retract_window_s)) return Status::NotInitialized;
+    x_ = x_alt_;
+    P_ = P_alt_;
+    alt_valid_ = false;
+    ++retractions_;
+    return Status::Ok;
+  }
 
  private:
   // Extrapolation is bounded to max_gap_s: beyond it nothing is known anyway.
