@@ -143,7 +143,7 @@ class PadTracker {
     }
     predict(Scalar(m.t_exposure - t_));
     t_ = m.t_exposure;
-    if (alt_valid_ && !(t_ - t_suspect_ <= p_.retract_window_s)) alt_valid_ = false;
+    alt_valid_ = alt_current();
     // The heading first: a pose whose heading the gate refuses is wrong as a whole (a tag's
     // corners in the wrong order turn it by 90 deg and carry the pad centre along the tag's
     // lever arm), so it moves nothing and is no seed for a restart. A heading the gate takes ends
@@ -167,12 +167,9 @@ class PadTracker {
       // (retract_window_s) the state without the last fused position, against this one
       const Innovation alt = innovation(x_alt_, P_alt_, z, R);
       if (alt.nis <= p_.gate_nis && alt.nis + std::log(alt.S.determinant()) < suspect_score_) {
-        x_ = x_alt_;
-        P_ = P_alt_;
+        take_alt();
         in = alt;
         retracting = true;
-        alt_valid_ = false;
-        ++retractions_;
       }
     }
     if (!retracting && !(nis <= p_.gate_nis)) {
@@ -243,11 +240,8 @@ class PadTracker {
   /// track fed what another one took, which retracted it (LandingController's feed-forward track).
   /// Ok; NotInitialized with no such state (nothing changes).
   [[nodiscard]] Status retract_last() noexcept {
-    if (!initialised_ || !alt_valid_ || !(t_ - t_suspect_ <= p_.retract_window_s)) return Status::NotInitialized;
-    x_ = x_alt_;
-    P_ = P_alt_;
-    alt_valid_ = false;
-    ++retractions_;
+    if (!initialised_ || !alt_current()) return Status::NotInitialized;
+    take_alt();
     return Status::Ok;
   }
 
@@ -257,6 +251,15 @@ class PadTracker {
   [[nodiscard]] Scalar clamp_dt(TimeS t) const noexcept {
     if (!params_ok_ || !std::isfinite(t)) return Scalar(0);
     return Scalar(std::clamp(t - t_, 0.0, p_.max_gap_s));
+  }
+  // The state without the last fused position is held, and t_ is within retract_window_s of that position.
+  [[nodiscard]] bool alt_current() const noexcept { return alt_valid_ && t_ - t_suspect_ <= p_.retract_window_s; }
+  // Retract the last fused position: back to the state without it (counted in retractions()).
+  void take_alt() noexcept {
+    x_ = x_alt_;
+    P_ = P_alt_;
+    alt_valid_ = false;
+    ++retractions_;
   }
   // A position z (covariance R) against a state (x, P): its innovation, the innovation covariance
   // (positive definite: R is, after the floor), its inverse and the NIS.
