@@ -286,11 +286,11 @@ int main(int argc, char** argv) {
   const double speedup = out.wall_s > 0.0 ? r.sim_time_s / out.wall_s : 0.0;
   if (json) {
     std::printf("{\"outcome\":\"%s\",\"landed\":%s,\"time_to_land_s\":%s,\"touchdown_offset_m\":%s,"
-                "\"touchdown_rel_vz_mps\":%s,\"touchdown_tilt_deg\":%s,\"retries\":%d,\"sim_time_s\":%s,"
+                "\"touchdown_rel_vz_mps\":%s,\"touchdown_tilt_deg\":%s,\"retries\":%d,\"pad_retractions\":%u,\"sim_time_s\":%s,"
                 "\"wall_time_s\":%s,\"speedup\":%s,\"seed\":%llu,\"controller\":\"%s\",\"deck_oracle\":\"%s\",\"pad_oracle\":%s,\"accel_predictor\":%s,\"second_order_heave\":%s,\"transitions\":[",
                 sim::to_string(r.outcome), r.landed() ? "true" : "false", num(r.time_to_land_s, 2).c_str(),
                 num(td.offset_m, 4).c_str(), num(td.rel_vz_mps, 4).c_str(), num(td.tilt_deg, 2).c_str(), r.retries,
-                num(r.sim_time_s, 2).c_str(), num(out.wall_s, 4).c_str(), num(speedup, 0).c_str(),
+                static_cast<unsigned>(out.pad_retractions), num(r.sim_time_s, 2).c_str(), num(out.wall_s, 4).c_str(), num(speedup, 0).c_str(),
                 static_cast<unsigned long long>(o.scenario.seed), examples::to_string(o.controller),
                 sim::to_string(o.scenario.deck_oracle), o.scenario.pad_oracle ? "true" : "false",
                 o.deck_accel_prediction ? "true" : "false",
@@ -312,6 +312,8 @@ int main(int argc, char** argv) {
       std::printf("  deck tilt at contact  %.1f deg\n", td.tilt_deg);
     }
     std::printf("  retries  %d\n", r.retries);
+    if (o.controller != examples::ControllerKind::Baseline)
+      std::printf("  pad track retractions  %u\n", static_cast<unsigned>(out.pad_retractions));
     std::printf("  %.1f s simulated in %.3f s: %.0f x real time%s\n", r.sim_time_s, out.wall_s, speedup,
                 o.rendered_camera ? " (rendered frames, real detector)" : "");
   }

@@ -64,6 +64,7 @@ FlightOutput fly(const FlightOptions& o, const std::function<void(const sim::Tic
   } else {
     LandingController<double> controller(reference_pad<double>(), lp);
     with_camera(controller);
+    out.pad_retractions = controller.pad_tracker().retractions();
   }
   out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;

@@ -95,6 +95,8 @@ struct FlightOutput {
   std::vector<LandingEvent> events;
   double wall_s = 0.0;
   double rendered_frame_ms = 0.0;  ///< mean render + detect time per frame (rendered camera)
+  /// deckland and paper: positions the pad track took back (PadTracker::retractions()); baseline: 0
+  std::uint32_t pad_retractions = 0;
 };
 
 /// Flies one landing. `on_tick` is called once per control tick (50 Hz) with

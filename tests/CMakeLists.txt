@@ -115,9 +115,14 @@ if(TARGET deckland-sim)
     COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:deckland-sim>;--pad-oracle;--json"
       "-DPATTERN=\"outcome\":\"landed\".*\"pad_oracle\":true"
       -P ${CMAKE_CURRENT_SOURCE_DIR}/examples/expect_stdout.cmake)
+  # the pad track's retractions reach the JSON: with every fault on, seed 5 retracts one fused pose and lands
+  add_test(NAME deckland_sim_pad_retractions
+    COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:deckland-sim>;--seed;5;--sea-state;3;--faults;all;--json"
+      "-DPATTERN=\"outcome\":\"landed\".*\"pad_retractions\":[1-9]"
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/examples/expect_stdout.cmake)
   set_tests_properties(deckland_sim_same_seed_same_csv deckland_sim_bad_flag_exits_2 deckland_sim_default_landing_with_plot
     deckland_sim_bad_oracle_exits_2 deckland_sim_accel_predictor deckland_sim_second_order_heave deckland_sim_pad_oracle
-    PROPERTIES LABELS "example")
+    deckland_sim_pad_retractions PROPERTIES LABELS "example")
 endif()
 if(TARGET deckland-campaign)
   # one landing, its JSON: every run carries the deckland-sim command that flies it again
