@@ -12,8 +12,23 @@ error and the lag that fits it best. Over the final descent's rows (comp_phase
 2) it splits the horizontal offset of the vehicle from the pad into the error
 of the relative position deckland steers by (pad_est - nav against deck -
 uav) and what deckland itself still sees (pad_est - nav: the autopilot
-trailing its setpoint). Needs numpy (Debian's python3-numpy, which
-python3-matplotlib pulls in).
+trailing its setpoint).
+
+It then asks whether the deck's vertical velocity would say more about the
+pad's horizontal acceleration than the fed-forward estimate does (deep-water
+waves move a floating hull horizontally in step with its heave: the
+acceleration along the wave's travel is about omega times the vertical
+velocity). A linear map from 1.2 s of the vertical velocity (13 taps 0.1 s
+apart, deck_vd_est: deckland's estimate; deck_vd: the truth) to the
+acceleration is fitted in two ways and scored over the final descents:
+online, per log, as a controller could (ridge least squares on the rows with
+an acceleration fed forward before the final descent, the fed-forward value as
+the target, the features delayed by the lag fitted above), alone and averaged
+with the fed-forward value; and pooled, an upper bound no controller has (the
+true acceleration as the target, fitted on the first half of the logs'
+final-descent rows with the fed-forward value among the features, scored on
+the second half; the simulator's waves always come from the same side of the
+hull). Needs numpy (Debian's python3-numpy, which python3-matplotlib pulls in).
 """
 import csv
 import sys
@@ -32,11 +47,61 @@ def rms2(x):
     return float(np.sqrt(np.mean(np.sum(x ** 2, axis=1) / 2)))
 
 
+TAPS, TAP_S = 13, 0.1
+
+
+def taps(x, i, step):
+    """x[i], x[i - step], ... (TAPS of them) and a constant 1, or None where the history is short or null."""
+    idx = [i - k * step for k in range(TAPS)]
+    if idx[-1] < 0 or np.any(np.isnan(x[idx])):
+        return None
+    return np.append(x[idx], 1.0)
+
+
+def heave_regression(logs, lag_s, dt):
+    """Prints what the deck's vertical velocity adds to the fed-forward acceleration (see the module doc)."""
+    step, lag = max(1, round(TAP_S / dt)), round(lag_s / dt)
+    for col in ("deck_vd_est", "deck_vd"):
+        err = {"fed forward": [], "online map": [], "their mean": []}
+        pooled = []
+        for log, a_true, ff, phase in logs:
+            vz = np.array([float(r[col]) if r[col] not in ("", "null") else np.nan for r in log])
+            final = [i for i in range(len(log)) if phase[i] == "2" and not np.isnan(ff[i, 0])]
+            rows = [(x, ff[i]) for i in range(final[0] if final else 0)
+                    if not np.isnan(ff[i, 0]) and (x := taps(vz, i - lag, step)) is not None]
+            for i in final:
+                x = taps(vz, i, step)
+                if x is not None:
+                    pooled.append((np.append(x, ff[i]), a_true[i]))
+            if len(rows) < 4 * TAPS or not final:
+                continue
+            x_fit = np.array([r[0] for r in rows])
+            coef = np.linalg.solve(x_fit.T @ x_fit + np.eye(TAPS + 1), x_fit.T @ np.array([r[1] for r in rows]))
+            for i in final:
+                x = taps(vz, i, step)
+                if x is not None:
+                    err["fed forward"].append(ff[i] - a_true[i])
+                    err["online map"].append(x @ coef - a_true[i])
+                    err["their mean"].append(0.5 * (x @ coef + ff[i]) - a_true[i])
+        if not err["fed forward"]:
+            print(f"{col}: too few rows before the final descents for the online map")
+            continue
+        text = ", ".join(f"{k} {rms2(np.array(v)):.2f}" for k, v in err.items())
+        print(f"the pad acceleration from {col} over {len(err['fed forward'])} final-descent rows, rms error per "
+              f"axis (m/s^2): {text}", end="")
+        half = len(pooled) // 2
+        if half > 4 * TAPS:
+            x, y = np.array([p[0] for p in pooled]), np.array([p[1] for p in pooled])
+            coef, *_ = np.linalg.lstsq(x[:half], y[:half], rcond=None)
+            print(f"; pooled upper bound {rms2(y[half:] - x[half:] @ coef):.2f}", end="")
+        print()
+
+
 def main(paths):
     if not paths:
         sys.exit(__doc__)
     acc, acc_true, est_err, seen = [], [], [], []
-    dts = []
+    dts, logs = [], []
     for path in paths:
         with open(path, newline="") as f:
             log = list(csv.DictReader(f))
@@ -46,6 +111,11 @@ def main(paths):
         v = np.array([[float(r["deck_vn"]), float(r["deck_ve"])] for r in log])
         a_true = np.stack([np.gradient(v[:, 0], t), np.gradient(v[:, 1], t)], axis=1)
         dts.append(float(np.median(np.diff(t))))
+        ff = np.array([[float(r["autopilot_an_ff"]), float(r["autopilot_ae_ff"])]
+                       if "null" not in (r["autopilot_an_ff"], r["autopilot_ae_ff"]) else [np.nan, np.nan]
+                       for r in log])
+        phase = [r["comp_phase"] if r["state"] == "Compensation" and r["pad_oracle"] == "0" else "" for r in log]
+        logs.append((log, a_true, ff, phase))
         for i, r in enumerate(log):
             if r["state"] != "Compensation" or r["comp_phase"] not in ("0", "1", "2") or r["pad_oracle"] != "0":
                 continue
@@ -71,6 +141,7 @@ def main(paths):
         print(f"final descent ({len(e)} rows), horizontal distance vehicle to pad centre: the relative position "
               f"deckland steers by is off by {np.sqrt(np.mean(np.sum(e ** 2, axis=1))):.3f} m rms; the distance it "
               f"sees itself (the autopilot trailing its setpoint) is {np.sqrt(np.mean(np.sum(s ** 2, axis=1))):.3f} m rms")
+    heave_regression(logs, lag, dt)
 
 
 if __name__ == "__main__":
