@@ -326,6 +326,7 @@ TEST(AprilTagAdapter, DetectorFindsThePadFrom2mStraightDown) {
   for (const int id : {2, 3, 4, 5, 10, 11, 12, 13}) EXPECT_EQ(seen[static_cast<std::size_t>(id)], 1) << id;
   for (const int s : seen) EXPECT_LE(s, 1);
   EXPECT_EQ(counts.converted, static_cast<int>(obs.size()));
+  const StaticVector<TagObservation<double>, 32> obs_first = obs;
   // AND the frame is untouched
   EXPECT_EQ(frame, before);
   // AND with a coarser quad decimation the big tags are still found
@@ -345,7 +346,13 @@ TEST(AprilTagAdapter, DetectorFindsThePadFrom2mStraightDown) {
   ASSERT_EQ(detector.set_params(p), Status::Ok);
   StaticVector<TagObservation<double>, 32> obs_wide;
   ASSERT_EQ(detector.detect(wide.data(), kW, kH, kW + 64, obs_wide), Status::Ok);
-  EXPECT_EQ(obs_wide.size(), static_cast<std::size_t>(counts.converted));
+  ASSERT_EQ(obs_wide.size(), obs_first.size());
+  for (const auto& w : obs_wide) {
+    const auto same_id = std::find_if(obs_first.begin(), obs_first.end(), [&](const auto& o) { return o.id == w.id; });
+    ASSERT_NE(same_id, obs_first.end()) << w.id;
+    for (std::size_t i = 0; i < 4; ++i)
+      EXPECT_LT((w.corners_px[i] - same_id->corners_px[i]).norm(), 1e-9) << "tag " << w.id << " corner " << i;
+  }
 }
 
 TEST(AprilTagAdapter, DetectorRejectsBadFramesAndParams) {

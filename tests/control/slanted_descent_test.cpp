@@ -52,7 +52,6 @@ TEST(SlantedDescent, WellDefinedAtVesselYawZeroAndPi) {
     const auto p = placement_setpoint(Vec2<double>(0.0, 0.0), pad, yaw, placement);
     ASSERT_EQ(p.status, Status::Ok);
     const double d0 = (pad - p.p_xy_sp_m).norm();
-    const double paper_denominator = placement.distance_m * std::sin(yaw);
     SlantedDescent<double> sd;
     ASSERT_EQ(sd.start(-6.0, 0.4, d0), Status::Ok);
     // THEN the reference is finite and the same for every heading
@@ -61,9 +60,6 @@ TEST(SlantedDescent, WellDefinedAtVesselYawZeroAndPi) {
       EXPECT_EQ(out.status, Status::Ok);
       EXPECT_TRUE(std::isfinite(out.z_ref_m)) << yaw;
       EXPECT_NEAR(out.z_ref_m, -6.0 + (1.0 - f) * (0.4 - 1.5 + 6.0), 1e-9) << yaw;
-    }
-    if (yaw == 0.0 || yaw == kPi<double>) {
-      EXPECT_NEAR(paper_denominator, 0.0, 1e-12);  // where Eq. 16 divides by zero
     }
   }
 }

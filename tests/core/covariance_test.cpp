@@ -78,6 +78,7 @@ TEST(IsCovariance, AllocatesNothing) {
     const test::NoAllocScope guard;
     ok = is_covariance(C);
     symmetrize(C);
+    EXPECT_EQ(guard.allocations(), 0u);
   }
   EXPECT_TRUE(ok);
 }

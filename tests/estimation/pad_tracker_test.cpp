@@ -312,6 +312,7 @@ TEST(PadTracker, AYawRateFromOneWrongHeadingIsUndoneByTheHeadingsThatFollow) {
 TEST(PadTracker, BadInputChangesNothing) {
   PadTracker<double> tr;
   ASSERT_EQ(tr.update(measurement(1.0, Vec2<double>(1, 1), 0, 0.02)), Status::Reinitialized);
+  const PadTracker<double> before = tr;
   const double nan = std::numeric_limits<double>::quiet_NaN();
   EXPECT_EQ(tr.update(measurement(nan, Vec2<double>(1, 1), 0, 0.02)), Status::TimeNonFinite);
   EXPECT_EQ(tr.update(measurement(1.1, Vec2<double>(nan, 1), 0, 0.02)), Status::NonFinite);
@@ -321,6 +322,14 @@ TEST(PadTracker, BadInputChangesNothing) {
   EXPECT_EQ(tr.update(measurement(1.1, Vec2<double>(1, 1), 0, 1e5)), Status::InvalidArgument);
   EXPECT_EQ(tr.update(measurement(0.9, Vec2<double>(1, 1), 0, 0.02)), Status::TimeOutOfOrder);
   EXPECT_EQ(tr.update(measurement(1.0, Vec2<double>(1, 1), 0, 0.02)), Status::TimeRepeated);
+  // the track is exactly as before the bad inputs
+  EXPECT_EQ(tr.last_update_s(), before.last_update_s());
+  EXPECT_EQ(tr.position_at(1.0), before.position_at(1.0));
+  EXPECT_EQ(tr.velocity(), before.velocity());
+  EXPECT_EQ(tr.acceleration(), before.acceleration());
+  EXPECT_EQ(tr.covariance(), before.covariance());
+  EXPECT_EQ(tr.yaw_at(1.0), before.yaw_at(1.0));
+  EXPECT_EQ(tr.consecutive_rejections(), before.consecutive_rejections());
   EXPECT_TRUE(tr.position_at(1.0).allFinite());
   EXPECT_TRUE(tr.position_at(nan).allFinite());
   EXPECT_TRUE(tr.position_at(1e9).allFinite());  // bounded extrapolation

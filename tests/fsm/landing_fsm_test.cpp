@@ -112,9 +112,11 @@ TEST(LandingTable, TheMachineIsItsStateAndNothingMore) {
 }
 
 TEST(LandingTable, RandomSnapshotsTakeTheFirstRowWhoseGuardHolds) {
-  // Property: the row taken has a holding guard and no earlier row of the state holds.
+  // Property: the row taken has a holding guard and no earlier row of the state holds; a state with rows
+  // whose time-out has passed always leaves.
   const FsmParams p;
   sim::Rng rng(42);
+  int timed_out = 0;
   for (int k = 0; k < 20000; ++k) {
     LandingSnapshot s;
     s.state = static_cast<LandingState>(rng.below(kLandingStateCount));
@@ -147,15 +149,17 @@ TEST(LandingTable, RandomSnapshotsTakeTheFirstRowWhoseGuardHolds) {
         ASSERT_FALSE(holds(row.guard)) << row_name(row);
       }
     }
+    if (fsm::rows_from(kLandingTable, s.state) > 0 && s.time_in_state_s > p.timeout_s(s.state)) {
+      ASSERT_NE(taken, nullptr) << "a timed-out state must leave: " << to_string(s.state);
+      ++timed_out;
+    }
     if (taken == nullptr) continue;
     ASSERT_TRUE(holds(taken->guard));
     if (taken->to == LandingState::Landing) {
       ASSERT_TRUE(s.contact || (s.height_m <= p.touchdown_height_m && s.heave_healthy && s.height_measured));
     }
-    if (fsm::rows_from(kLandingTable, s.state) > 0 && s.time_in_state_s > p.timeout_s(s.state)) {
-      ASSERT_NE(taken, nullptr) << "a timed-out state must leave";
-    }
   }
+  EXPECT_GT(timed_out, 100) << "the snapshots reach the time-outs";
 }
 
 TEST(LandingTable, TouchdownOnHeightOnlyWhenTheRangeSensorMeasuredIt) {

@@ -1174,10 +1174,12 @@ TEST(Contract, HeaveFilterPredictHugeAcceleration) {
   // Params::max_vehicle_accel_mps2 = 100) is refused with InvalidArgument, nothing changed: the
   // state never becomes non-finite.
   HeaveFilter<double> f = settled_heave();
+  const HeaveFilter<double> before = f;
   const Status s1 = f.predict(2.02, kHuge);
   const Status s2 = f.predict(2.04, kHuge);
-  EXPECT_NE(s1, Status::Ok);
-  EXPECT_NE(s2, Status::Ok);
+  EXPECT_EQ(s1, Status::InvalidArgument);
+  EXPECT_EQ(s2, Status::InvalidArgument);
+  EXPECT_TRUE(same_heave(f, before));
   EXPECT_TRUE(heave_finite(f));
 }
 
@@ -1307,11 +1309,11 @@ TEST(Contract, HeaveFilterRangeBackwards) {
   HeaveFilter<double> f = settled_heave();
   const HeaveFilter<double> before = f;
   EXPECT_EQ(f.update_range(1.9, 1.0, 0.0), Status::TimeOutOfOrder);  // before the last range reading
+  EXPECT_TRUE(same_heave(f, before));
   ASSERT_EQ(f.predict(2.1, 0.0), Status::Ok);
   const HeaveFilter<double> predicted = f;
   EXPECT_EQ(f.update_range(2.05, 1.0, 0.0), Status::TimeOutOfOrder);  // before time()
   EXPECT_TRUE(same_heave(f, predicted));
-  static_cast<void>(before);
 }
 
 TEST(Contract, HeaveFilterRangeRepeatedStamp) {
@@ -1548,7 +1550,7 @@ TEST(Contract, DeckPredictorInvalidParams) {
   EXPECT_EQ(d.push(1.0, 0.0), Status::InvalidParams);
 }
 
-TEST(Contract, DeckPredictorHugeStampHangs) {
+TEST(Contract, DeckPredictorHugeStampIsRefused) {
   // Every push terminates. With stamps around 4e15 s (a host clock in the wrong unit or origin)
   // the grid step of 0.1 s rounds to nothing (the spacing of doubles there is 0.5 s): the first
   // sample is taken, the next one (0.5 s later, inside max_gap_s) is refused with InvalidArgument,
@@ -1558,8 +1560,13 @@ TEST(Contract, DeckPredictorHugeStampHangs) {
   const double t1 = std::nextafter(t0, kInf);
   ASSERT_EQ(t1 - t0, 0.5);
   EXPECT_EQ(d.push(t0, 0.0), Status::Ok);
-  const Status s = d.push(t1, 0.0);  // hangs today
-  EXPECT_NE(s, Status::Ok);
+  const DeckPredictor<double> before = d;
+  const Status s = d.push(t1, 0.0);  // hung before the grid loop was bounded
+  EXPECT_EQ(s, Status::InvalidArgument);
+  EXPECT_EQ(d.newest_sample_s(), before.newest_sample_s());
+  EXPECT_EQ(d.mean_m(), before.mean_m());
+  EXPECT_EQ(d.coefficients(), before.coefficients());
+  EXPECT_EQ(d.healthy(), before.healthy());
 }
 
 // ================================================================== control/pi_tracker.hpp
@@ -2565,7 +2572,7 @@ TEST(Contract, ControllerTagsOutsideImage) {
 }
 
 TEST(Contract, ControllerTagsFalsePose) {
-  // Valid ids, every corner shifted by 200 px: a consistent but wrong pad pose (~0.2 m off at 0.6 m),
+  // Valid ids, every corner shifted by 120 px: a consistent but wrong pad pose (~0.14 m off at 0.6 m),
   // which the pad track gates out. Never a Landing on it.
   Sim s = hold_with_tags();
   const Status first = [&] {

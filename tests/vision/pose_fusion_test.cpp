@@ -370,8 +370,10 @@ TEST(PoseFusion, JointCovarianceIsConsistentWithItsErrors) {
   EXPECT_LT(nees, 12.0);
 }
 
-// The accuracy study of issue 2: 100+ random views at 1, 3 and 6 m, 0.5 px corner noise.
-TEST(PoseFusionAccuracy, JointBeatsThePaperFourfoldAndRobustIsNeverWorse) {
+// The accuracy study of issue 2: 150 random views at 1, 3 and 6 m, 0.5 px corner noise. Joint's median
+// error is at most a quarter of PaperLinear's from 3 m up; Robust's median is no worse than
+// PaperLinear's anywhere, and its p95 within 5 % of it.
+TEST(PoseFusionAccuracy, JointBeatsThePaperFourfoldFrom3mAndRobustsMedianIsNoWorse) {
   const Fusion fusion(reference_pad(), PinholeCamera<double>{});
   sim::Rng rng(2022);
   std::printf("pad-centre position error (m) over 150 random views, 0.5 px corner noise\n");
