@@ -175,7 +175,8 @@ class LandingController {
         heave_(params.heave),
         deck_(params.deck_predictor),
         deck_acc_(params.deck_accel_predictor),
-        sway_{DeckPredictor<Scalar>(sway_params(params)), DeckPredictor<Scalar>(sway_params(params))},
+        sway_(sway_params(params)),
+        sway_before_(sway_),
         pi_(params.pi),
         comp_(params.compensation),
         search_(params.search),
@@ -205,11 +206,8 @@ class LandingController {
     heave_.reset();
     deck_.reset();
     deck_acc_.reset();
-    sway_[0].reset();
-    sway_[1].reset();
-    sway_mean_ok_ = false;
-    sway_skips_ = 0;
-    t_sway_fed_ = kNaN;
+    sway_.reset();
+    sway_before_ = sway_;
     pi_.reset();
     search_.stop();
     events_.clear();
@@ -574,7 +572,9 @@ class LandingController {
                        p_.vehicle_position_sd_m * p_.vehicle_position_sd_m * Mat3<Scalar>::Identity();
     }
     const std::uint32_t retracted_before = pad_.retractions();
+    const TimeS t_fused_before = pad_.last_update_s();
     const Status track_status = pad_.update(m);
+    if (pad_.retractions() != retracted_before) take_back_sway(t_fused_before);
     Status ts = track_status;
     if (ts == Status::GateRejected && !p_.gate_pad_measurements) ts = Status::Ok;
     if (!accepted(ts)) {
@@ -675,6 +675,25 @@ class LandingController {
            t_last_vision_ - t_ff_start_ >= p_.feedforward_accel_tau_s && pad_ff_.acceleration().allFinite();
   }
 
+  // The two sway predictors and what feed_sway() keeps beside them: copied whole before each feed, so
+  // that a track update the track then retracts comes back out of them too (take_back_sway()).
+  struct SwayModels {
+    explicit SwayModels(const DeckPredictorParams<Scalar>& q) noexcept
+        : axis{DeckPredictor<Scalar>(q), DeckPredictor<Scalar>(q)} {}
+    void reset() noexcept {
+      axis[0].reset();
+      axis[1].reset();
+      mean_ok = false;
+      skips = 0;
+      t_fed = std::numeric_limits<double>::quiet_NaN();
+    }
+    DeckPredictor<Scalar> axis[2];
+    Vec2<Scalar> mean = Vec2<Scalar>::Zero();  ///< the pad's moving mean position at t_fed
+    bool mean_ok = false;
+    int skips = 0;  ///< consecutive track updates kept out of the models
+    TimeS t_fed = std::numeric_limits<double>::quiet_NaN();  ///< the track update fed last
+  };
+
   // The sway predictors run with the deck predictor's settings, but a vision gap of up to 5 s does not
   // restart their history (it is bridged by interpolation when the pad is seen again): they are needed
   // most after dropouts, and a restart would cost them warmup_s of continuous input again.
@@ -688,55 +707,63 @@ class LandingController {
   // position about a mean that moves with the mean velocity (pad_v_mean_) and is pulled toward the
   // track with pad_mean_velocity_tau_s, so a drift or a transit leaves no ramp in what the AR models see.
   void feed_sway(TimeS t_update) noexcept {
-    if (!p_.sway_prediction || !(t_update > t_sway_fed_ || std::isnan(t_sway_fed_))) return;
+    if (!p_.sway_prediction || !(t_update > sway_.t_fed || std::isnan(sway_.t_fed))) return;
     const Vec2<Scalar> p = pad_.position_at(t_update);
     if (!p.allFinite()) return;
+    if (p_.pad_tracker.retract_window_s > 0.0) sway_before_ = sway_;
     const Vec2<Scalar> v = mean_pad_velocity();
-    const Scalar dt = std::isnan(t_sway_fed_) ? Scalar(0) : Scalar(t_update - t_sway_fed_);
-    if (!sway_mean_ok_ || !(dt <= p_.pad_mean_velocity_tau_s)) {
-      sway_mean_ = p;
+    const Scalar dt = std::isnan(sway_.t_fed) ? Scalar(0) : Scalar(t_update - sway_.t_fed);
+    if (!sway_.mean_ok || !(dt <= p_.pad_mean_velocity_tau_s)) {
+      sway_.mean = p;
     } else {
-      const Vec2<Scalar> ahead = sway_mean_ + dt * v;
-      sway_mean_ = ahead + std::min(dt / p_.pad_mean_velocity_tau_s, Scalar(1)) * (p - ahead);
+      const Vec2<Scalar> ahead = sway_.mean + dt * v;
+      sway_.mean = ahead + std::min(dt / p_.pad_mean_velocity_tau_s, Scalar(1)) * (p - ahead);
     }
-    sway_mean_ok_ = sway_mean_.allFinite();
-    if (!sway_mean_ok_) return;
+    sway_.mean_ok = sway_.mean.allFinite();
+    if (!sway_.mean_ok) return;
     // a track update that jumps from the models' own short prediction (a false detection the track took:
     // no sea moves a pad 0.3 m in a frame or two) is kept out of their history, up to kSwayMaxSkips in a row
-    const bool consecutive = !std::isnan(t_sway_fed_) && t_update - t_sway_fed_ <= kSwayGateMaxGapS;
+    const bool consecutive = !std::isnan(sway_.t_fed) && t_update - sway_.t_fed <= kSwayGateMaxGapS;
     bool jump = false;
-    for (int a = 0; a < 2 && consecutive && sway_skips_ < kSwayMaxSkips; ++a) {
+    for (int a = 0; a < 2 && consecutive && sway_.skips < kSwayMaxSkips; ++a) {
       Scalar q, vq;
-      if (sway_[a].healthy() && sway_[a].predict(t_update, q, vq) == Status::Ok &&
-          !(std::abs(p(a) - sway_mean_(a) - q) <= Scalar(kSwayGateM)))
+      if (sway_.axis[a].healthy() && sway_.axis[a].predict(t_update, q, vq) == Status::Ok &&
+          !(std::abs(p(a) - sway_.mean(a) - q) <= Scalar(kSwayGateM)))
         jump = true;
     }
-    t_sway_fed_ = t_update;
+    sway_.t_fed = t_update;
     if (jump) {
-      ++sway_skips_;
+      ++sway_.skips;
       return;
     }
-    sway_skips_ = 0;
-    for (int a = 0; a < 2; ++a) static_cast<void>(sway_[a].push(t_update, p(a) - sway_mean_(a)));
+    sway_.skips = 0;
+    for (int a = 0; a < 2; ++a) static_cast<void>(sway_.axis[a].push(t_update, p(a) - sway_.mean(a)));
+  }
+
+  // The track retracted the update at t_retracted: if the sway models were fed it, back to them as they
+  // were before (the update replacing it is fed at the next feed_sway()). An AR model's recursive least
+  // squares cannot take a sample back; the copy can.
+  void take_back_sway(TimeS t_retracted) noexcept {
+    if (sway_.t_fed == t_retracted) sway_ = sway_before_;
   }
 
   // The pad's horizontal position and velocity at t from the sway predictors: false when they are not
   // healthy or cannot reach t (the horizon).
   bool predict_sway(TimeS t, Vec2<Scalar>& xy, Vec2<Scalar>& v_xy) const noexcept {
-    if (!p_.sway_prediction || !sway_mean_ok_ || !sway_[0].healthy() || !sway_[1].healthy()) return false;
+    if (!p_.sway_prediction || !sway_.mean_ok || !sway_.axis[0].healthy() || !sway_.axis[1].healthy()) return false;
     const Vec2<Scalar> v = mean_pad_velocity();
     for (int a = 0; a < 2; ++a) {
       Scalar q, vq;
-      if (sway_[a].predict(t, q, vq) != Status::Ok || !std::isfinite(q) || !std::isfinite(vq)) return false;
+      if (sway_.axis[a].predict(t, q, vq) != Status::Ok || !std::isfinite(q) || !std::isfinite(vq)) return false;
       // no sway larger than the model has seen: a false detection the track accepted leaves a spike in
       // its history that the AR iteration can ring into metres (the faults campaign's seed 1031)
-      const Scalar bound = Scalar(kSwayMaxSd) * sway_[a].heave_sd_m() + Scalar(0.05);
-      const Scalar dev = q - sway_[a].mean_m();
+      const Scalar bound = Scalar(kSwayMaxSd) * sway_.axis[a].heave_sd_m() + Scalar(0.05);
+      const Scalar dev = q - sway_.axis[a].mean_m();
       if (std::abs(dev) > bound) {
-        q = sway_[a].mean_m() + std::copysign(bound, dev);
+        q = sway_.axis[a].mean_m() + std::copysign(bound, dev);
         vq = Scalar(0);
       }
-      xy(a) = sway_mean_(a) + Scalar(t - t_sway_fed_) * v(a) + q;
+      xy(a) = sway_.mean(a) + Scalar(t - sway_.t_fed) * v(a) + q;
       v_xy(a) = v(a) + vq;
     }
     return xy.allFinite() && v_xy.allFinite();
@@ -912,7 +939,7 @@ class LandingController {
     tel_.horizontal_error_m = have_meas_ ? e_xy_.norm() : kNaN;
     tel_.tags_used = tags_used_;
     tel_.predictor_healthy = deck_.healthy();
-    tel_.sway_predictor_healthy = sway_[0].healthy() && sway_[1].healthy();
+    tel_.sway_predictor_healthy = sway_.axis[0].healthy() && sway_.axis[1].healthy();
     // as the previous step's setpoint left them (the state it was made in: machine_ has not stepped yet)
     const bool in_compensation = machine_.state() == LandingState::Compensation;
     tel_.compensation_phase = in_compensation ? comp_phase_ : 0;
@@ -1500,7 +1527,8 @@ class LandingController {
   HeaveFilter<Scalar> heave_now_;
   DeckPredictor<Scalar> deck_;
   DeckAccelPredictor<Scalar> deck_acc_;
-  DeckPredictor<Scalar> sway_[2];  ///< the pad's NED x and y about its moving mean (Params::sway_prediction)
+  SwayModels sway_;         ///< the pad's NED x and y about its moving mean (Params::sway_prediction)
+  SwayModels sway_before_;  ///< sway_ as it was before its last feed (feed_sway, take_back_sway)
   PiTracker<Scalar> pi_;
   HeaveCompensator<Scalar> comp_;
   CircleSearch<Scalar> search_;
@@ -1520,10 +1548,6 @@ class LandingController {
   Vec2<Scalar> pad_v_mean_ = Vec2<Scalar>::Zero();  ///< the track's velocity low-passed (Params::pad_mean_velocity_tau_s)
   bool v_mean_ok_ = false;
   TimeS t_v_mean_ = std::numeric_limits<double>::quiet_NaN(), t_v_mean0_ = 0;
-  Vec2<Scalar> sway_mean_ = Vec2<Scalar>::Zero();  ///< the pad's moving mean position at t_sway_fed_ (feed_sway)
-  bool sway_mean_ok_ = false;
-  int sway_skips_ = 0;  ///< consecutive track updates kept out of the sway models (feed_sway)
-  TimeS t_sway_fed_ = std::numeric_limits<double>::quiet_NaN();
   Vec2<Scalar> hold_xy_ = Vec2<Scalar>::Zero();
   Vec2<Scalar> search_fix0_ = Vec2<Scalar>::Zero();
   Setpoint<Scalar> last_sp_;

@@ -156,6 +156,9 @@ class Host {
   bool fix_on = true;
   bool contact_override = false;  ///< the land detector reports contact whatever happens
   std::size_t max_tags = 13;
+  /// NED m: the next frame captured shows the pad this far from where it is (a wrong pose), then 0 again
+  Vec3<double> shift_next_frame_m = Vec3<double>::Zero();
+  bool drop_next_frame = false;  ///< the next frame captured is lost (its noise drawn all the same)
   Vec3<double> fix_bias = Vec3<double>(1.0, -0.5, 0.3);
   double max_speed_xy_mps = 3.0, max_speed_z_mps = 1.5;
   /// NED m/s added to the vehicle's motion, which its autopilot does not counter but through the
@@ -222,9 +225,11 @@ class Host {
     return run_until([&] { return c.state() == s; }, max_s);
   }
   /// The camera's view of the pad now (NED body at p with heading yaw, level).
-  [[nodiscard]] Transform3<double> camera_T_platform(double t_now) const {
+  [[nodiscard]] Transform3<double> camera_T_platform(double t_now,
+                                                   const Vec3<double>& shift_m = Vec3<double>::Zero()) const {
     const Transform3<double> world_T_body = make_transform<double>(rotation_z<double>(yaw), p);
-    return inverse<double>(world_T_body * c.params().body_T_camera) * deck.world_T_platform(t_now);
+    return inverse<double>(world_T_body * c.params().body_T_camera) *
+           make_transform<double>(Mat3<double>::Identity(), shift_m) * deck.world_T_platform(t_now);
   }
 
   static constexpr double kGear = 0.15;    ///< gear bottom below the body origin (the default mounting)
@@ -275,8 +280,14 @@ class Host {
     f.release_k = k + 5;  // 50 ms latency
     f.t_exposure = t_now;
     if (pad_visible) {
-      static_cast<void>(sim::ideal_observations(pad(), c.params().camera, camera_T_platform(t_now), 0.2, rng, f.obs, 12.0));
+      static_cast<void>(sim::ideal_observations(pad(), c.params().camera, camera_T_platform(t_now, shift_next_frame_m),
+                                                0.2, rng, f.obs, 12.0));
+      shift_next_frame_m.setZero();
       while (f.obs.size() > max_tags) f.obs.pop_back();
+    }
+    if (drop_next_frame) {
+      drop_next_frame = false;
+      return;
     }
     if (n_pending_ < pending_.size()) pending_[n_pending_++] = f;
   }
@@ -951,6 +962,54 @@ TEST(LandingControllerScenario, APadLostFromViewIsFollowedOnItsSway) {
   EXPECT_GT(off, 2.0 * on) << "on: " << on;
 }
 
+TEST(LandingControllerScenario, AWrongPoseTheTrackRetractsLeavesNoTraceInTheSwayModels) {
+  // GIVEN a pad drifting at 5 cm/s and swaying 0.1 m (6 s period), tracked for 30 s by a vehicle held
+  // still 1 m above it (the sway models healthy), and a twin host from then on
+  const auto coast_after = [](double shift_m, std::uint32_t& retractions) {
+    Host h = host_above_pad(0.2, 0.1, 1.0, 16);
+    h.deck.v_xy_mps = Vec2<double>(0.0, 0.05);
+    h.deck.sway_amp_m = 0.1;
+    EXPECT_TRUE(h.run_until_state(LandingState::Tracking, 15.0)) << events_string(h.c);
+    h.follow = false;
+    h.run(30.0);
+    EXPECT_TRUE(h.c.telemetry().sway_predictor_healthy);
+    const std::uint32_t before = h.c.pad_tracker().retractions();
+    // WHEN three frames are missed and the next shows the pad shift_m off (0: the twin loses that frame),
+    // then the camera works for 0.55 s and stops for 2.5 s
+    h.camera_on = false;
+    h.run(0.15);
+    h.camera_on = true;
+    if (shift_m > 0.0) h.shift_next_frame_m = Vec3<double>(shift_m, 0.0, 0.0);
+    else h.drop_next_frame = true;
+    h.run(0.55);
+    retractions = h.c.pad_tracker().retractions() - before;
+    h.camera_on = false;
+    std::vector<Vec2<double>> coast;
+    const double t_off = h.t();
+    while (h.t() < t_off + 2.5) {
+      h.run(0.02);
+      if (h.t() - h.t_vision >= 1.0 && h.c.telemetry().sway_coasting) coast.push_back(h.c.telemetry().pad_xy_m);
+    }
+    EXPECT_EQ(h.bad_setpoints, 0);
+    return coast;
+  };
+  std::uint32_t retracted = 0, twin_retracted = 0;
+  const std::vector<Vec2<double>> wrong = coast_after(0.2, retracted);
+  const std::vector<Vec2<double>> twin = coast_after(0.0, twin_retracted);
+  // THEN the pose 0.2 m off is retracted by the true one after it, and the coast on the sway models
+  // 1-2.5 s after the last frame is the twin's that never saw it, within 2.5 cm: what is left is the
+  // pad's mean velocity, which took the wrong track's velocity for a few steps (measured 1.2 cm; 5.5 cm
+  // when the sway models kept the wrong position in their history)
+  EXPECT_EQ(retracted, 1u);
+  EXPECT_EQ(twin_retracted, 0u);
+  ASSERT_GT(twin.size(), 40u);
+  ASSERT_EQ(wrong.size(), twin.size());
+  double worst = 0.0;
+  for (std::size_t i = 0; i < twin.size(); ++i) worst = std::max(worst, (wrong[i] - twin[i]).norm());
+  std::printf("  coast after a retracted wrong pose, farthest from the twin's: %.4f m\n", worst);
+  EXPECT_LT(worst, 0.025);
+}
+
 /// A pad swaying 0.3 m along x and 0.18 m along y with a 4 s period (0.74 m/s^2 of acceleration at its
 /// peak), tracked for 10 s by a vehicle held still 6 m above it.
 Host host_tracking_a_swaying_pad(const Params& params) {
@@ -1282,15 +1341,18 @@ TEST(LandingControllerScenario, FullLandingOnAHeavingDriftingDeck) {
   h.p = Vec3<double>(-12.0, 9.0, -8.0);
   // WHEN the host runs the whole landing
   ASSERT_TRUE(h.run_until_state(LandingState::Landed, 90.0)) << events_string(h.c);
-  // THEN the paper's sequence was flown: rendezvous, initialization, tracking, compensation, landing
-  const LandingState expected[] = {LandingState::Rendezvous, LandingState::Initialization, LandingState::Tracking,
-                                   LandingState::Compensation, LandingState::Landing, LandingState::Landed};
-  std::size_t j = 0;
-  for (std::size_t i = 0; i < h.c.events().size() && j + 1 < std::size(expected); ++i) {
-    if (h.c.events()[i].from == expected[j] && h.c.events()[i].to == expected[j + 1]) ++j;
-    else if (h.c.events()[i].to == expected[j + 1]) ++j;
+  // THEN the paper's sequence was flown and nothing else: rendezvous, initialization, tracking (with
+  // its descending steps), compensation, landing
+  const std::vector<LandingState> expected = {LandingState::Rendezvous,   LandingState::Initialization,
+                                              LandingState::Tracking,     LandingState::Compensation,
+                                              LandingState::Landing,      LandingState::Landed};
+  std::vector<LandingState> flown;
+  for (std::size_t i = 0; i < h.c.events().size(); ++i) {
+    if (i == 0) flown.push_back(h.c.events()[i].from);
+    const LandingState to = h.c.events()[i].to == LandingState::Descending ? LandingState::Tracking : h.c.events()[i].to;
+    if (flown.empty() || flown.back() != to) flown.push_back(to);
   }
-  EXPECT_EQ(j + 1, std::size(expected)) << events_string(h.c);
+  EXPECT_EQ(flown, expected) << events_string(h.c);
   const LandingEvent* e = find_event(h.c, LandingState::Compensation, LandingState::Landing);
   ASSERT_NE(e, nullptr);
   EXPECT_EQ(e->reason, LandingGuard::TouchdownReady);
@@ -1882,8 +1944,8 @@ TEST(LandingControllerProperty, HundredThousandRandomSequences) {
   }
   std::printf("\n");
   // AND the run exercised what it checks (thresholds per 100,000 sequences, scaled)
-  EXPECT_EQ(stats.sequences, kSequences);
   const long per = kSequences / 10000;  // 10 for 100,000 sequences
+  EXPECT_GT(stats.transitions, 5000 * per);  // 79,257 measured
   EXPECT_GT(stats.landing_entries, 100 * per);
   EXPECT_GT(stats.stale_exits, 100 * per);
   EXPECT_GT(stats.retry_rows, 10 * per);
@@ -2275,11 +2337,12 @@ TEST(LandingControllerScenario, WithNoHeightMeasuredTheApproachPausesAtItsWorldH
     h.range_on = false;
     const double t_off = h.t();
     bool blind = false, other_phase = false;
-    double z_first_blind = kNaN;
+    double z_first_blind = kNaN, unmeasured_at_pause_s = kNaN;
     while (h.t() < t_off + 0.2) {
       h.tick();
       const auto& tel = h.c.telemetry();
       if (tel.compensation_phase != 1) other_phase = true;
+      if (tel.blind_hold && !blind) unmeasured_at_pause_s = h.t() - h.c.heave_filter().last_accepted_time();
       blind = blind || tel.blind_hold;
       // from the first setpoint after 0.1 s (the default blind_hold_after_s) with nothing measured
       if (h.t() - h.c.heave_filter().last_accepted_time() > 0.11) {
@@ -2295,7 +2358,9 @@ TEST(LandingControllerScenario, WithNoHeightMeasuredTheApproachPausesAtItsWorldH
       EXPECT_FALSE(std::isnan(z_first_blind));
       EXPECT_FALSE(other_phase);
       EXPECT_LE(descent_m[k], 1e-9);
-      EXPECT_GT(p.blind_hold_after_s, 0.0);
+      // AND not before blind_hold_after_s without a measurement (the first blind step after it)
+      EXPECT_GE(unmeasured_at_pause_s, p.blind_hold_after_s - 1e-9);
+      EXPECT_LE(unmeasured_at_pause_s, p.blind_hold_after_s + 0.03);
     }
     // WHEN the sensors are back THEN the pause ends and it lands, with no retry
     h.camera_on = true;
@@ -2366,7 +2431,7 @@ TEST(LandingControllerScenario, WithNoHeightMeasuredTheSetpointClimbsAwayFromThe
   // by the end of the gap the default has climbed 0.15 m or more (0.5 m/s for the 0.4 s of the gap
   // past blind_hold_after_s, flown by this host's ideal autopilot: 0.19 m measured), without the climb
   // it holds, the fast climb stops at the ceiling
-  EXPECT_GT(rates[0], 0.0);
+  EXPECT_GT(end_gear_m[0], end_gear_m[1] + 0.15) << end_gear_m[0] << " " << end_gear_m[1];
   EXPECT_GT(end_gear_m[0], end_gear_m[1] + rates[0] * 0.3) << end_gear_m[0] << " " << end_gear_m[1];
   EXPECT_NEAR(end_gear_m[1], Params{}.hold_height_m, 0.03);
   EXPECT_NEAR(end_above_ceiling_m[2], 0.0, 0.03);
