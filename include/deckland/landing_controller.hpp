@@ -345,13 +345,15 @@ class LandingController {
   }
 
   /// The vessel's GNSS position (NED, m; metres of error) for the rendezvous.
-  /// Returns TimeNonFinite, NonFinite, TimeInFuture (stamped more than
+  /// Returns TimeNonFinite, NonFinite, InvalidArgument (a component of
+  /// kMaxVehiclePositionM or more), TimeInFuture (stamped more than
   /// kMaxFutureStampS after clock()), TimeOutOfOrder, TimeRepeated — the fix
   /// ignored — or Ok.
   [[nodiscard]] Status push_vessel_fix(TimeS t, const Vec3<Scalar>& p_ned) noexcept {
     if (config_status_ != Status::Ok) return config_status_;
     if (!std::isfinite(t)) return Status::TimeNonFinite;
     if (!p_ned.allFinite()) return Status::NonFinite;
+    if (!(p_ned.cwiseAbs().maxCoeff() < Scalar(kMaxVehiclePositionM))) return Status::InvalidArgument;
     if (in_future(t)) return Status::TimeInFuture;
     if (have_vessel_fix_) {
       const Status o = check_stamp_order(t, t_vessel_fix_);
@@ -1028,7 +1030,9 @@ class LandingController {
         const Vec2<Scalar> centre =
             have_meas_ ? pad_xy_ : (have_vessel_fix_ ? Vec2<Scalar>(vessel_fix_.template head<2>()) : p_xy);
         static_cast<void>(search_.start(t, centre, p_xy));
+        // the vessel's motion is followed from the fix it had at the start, or from its first fix after
         search_fix0_ = vessel_fix_.template head<2>();
+        search_fix0_ok_ = have_vessel_fix_;
         break;
       }
       case LandingState::Tracking: {
@@ -1104,7 +1108,13 @@ class LandingController {
       case LandingState::Searching: {
         const auto out = search_.step(t);
         xy = out.p_xy_sp_m;
-        if (p_.search_follows_vessel && have_vessel_fix_) xy += vessel_fix_.template head<2>() - search_fix0_;
+        if (p_.search_follows_vessel && have_vessel_fix_) {
+          if (!search_fix0_ok_) {
+            search_fix0_ = vessel_fix_.template head<2>();
+            search_fix0_ok_ = true;
+          }
+          xy += vessel_fix_.template head<2>() - search_fix0_;
+        }
         search_exhausted_ = out.exhausted;
         if (p_.velocity_feedforward) set_xy(vff, out.v_xy_ff_mps);
         z = z_for_height(Scalar(p_.fsm.search_height_m));
@@ -1484,10 +1494,13 @@ class LandingController {
     const Scalar duration = (h_ref_ + Scalar(0.02)) / p_.touchdown_speed_mps;
     const Scalar tol = Scalar(0.1);
     if (deck_.healthy()) {
-      // the first predicted crest: the predicted deck velocity (NED down) turns from < 0 (rising) to >= 0
+      // the first predicted crest: the predicted deck velocity (NED down) turns from < 0 (rising) to >= 0;
+      // looked for no farther than the predictor reaches (past max_horizon_s it holds its last value), so
+      // the loop is bounded whatever touchdown_speed_mps makes of the duration
       Scalar z, vz_prev = Scalar(0);
       bool have_prev = false;
-      for (Scalar a = Scalar(0); a <= duration + Scalar(1.0); a += Scalar(0.05)) {
+      const Scalar reach = std::min(duration + Scalar(1.0), Scalar(p_.deck_predictor.max_horizon_s));
+      for (Scalar a = Scalar(0); a <= reach; a += Scalar(0.05)) {
         Scalar vz;
         if (deck_.predict(t + a, z, vz) != Status::Ok) break;
         if (have_prev && vz_prev < Scalar(0) && vz >= Scalar(0)) {
@@ -1549,7 +1562,8 @@ class LandingController {
   bool v_mean_ok_ = false;
   TimeS t_v_mean_ = std::numeric_limits<double>::quiet_NaN(), t_v_mean0_ = 0;
   Vec2<Scalar> hold_xy_ = Vec2<Scalar>::Zero();
-  Vec2<Scalar> search_fix0_ = Vec2<Scalar>::Zero();
+  Vec2<Scalar> search_fix0_ = Vec2<Scalar>::Zero();  ///< the vessel fix the search follows the vessel from
+  bool search_fix0_ok_ = false;                       ///< search_fix0_ is a fix (else none had come yet)
   Setpoint<Scalar> last_sp_;
   TimeS t_last_step_ = 0, t_state_entry_ = 0, t_last_vision_ = 0, t_last_frame_ = 0, t_vessel_fix_ = 0;
   TimeS t_contact_since_ = 0, t_contact_msg_ = 0, t_hold_start_ = 0, t_snap_ = std::numeric_limits<double>::quiet_NaN();

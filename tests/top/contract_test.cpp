@@ -898,6 +898,29 @@ TEST(Contract, VehicleHistoryPushNaNField) {
   EXPECT_TRUE(same_newest(h, 1, 1.0));
 }
 
+TEST(Contract, VehicleHistoryPushAbsurdMagnitude) {
+  // Finite but no vehicle's: two states at -1e308 and +1e308 m interpolated to Inf (their difference
+  // overflows), 0 * Inf to NaN. Refused with InvalidArgument, the history unchanged.
+  VehicleHistory<double> h;
+  ASSERT_EQ(h.push(vstate(1.0)), Status::Ok);
+  for (const double x : {1e308, -1e308, 1e7, -1e7}) {
+    VehicleState<double> s = vstate(2.0);
+    s.p_world_m.x() = x;
+    EXPECT_EQ(h.push(s), Status::InvalidArgument) << x;
+  }
+  for (const double v : {1e308, -1e3}) {
+    VehicleState<double> s = vstate(2.0);
+    s.v_world_mps.y() = v;
+    EXPECT_EQ(h.push(s), Status::InvalidArgument) << v;
+  }
+  EXPECT_TRUE(same_newest(h, 1, 1.0));
+  // just inside the bounds: taken
+  VehicleState<double> s = vstate(2.0);
+  s.p_world_m.x() = 9.9e6;
+  s.v_world_mps.y() = 999.0;
+  EXPECT_EQ(h.push(s), Status::Ok);
+}
+
 TEST(Contract, VehicleHistoryPushNonRotationQuaternion) {
   VehicleHistory<double> h;
   ASSERT_EQ(h.push(vstate(1.0)), Status::Ok);
@@ -1787,6 +1810,21 @@ TEST(Contract, CircleSearchStartNaN) {
   EXPECT_TRUE(out.p_xy_sp_m.isZero());
 }
 
+TEST(Contract, CircleSearchStartAbsurdCoordinates) {
+  // A review's case: the vehicle 1e300 m from the centre overflowed the radius to Inf and the first
+  // setpoint to NaN (Inf + (-Inf) * 0), for good. Refused with InvalidArgument, the search inactive.
+  CircleSearch<double> cs;
+  EXPECT_EQ(cs.start(1.0, Vec2<double>::Zero(), Vec2<double>(1e300, -1e300)), Status::InvalidArgument);
+  EXPECT_EQ(cs.start(1.0, Vec2<double>(-1e7, 0.0), Vec2<double>::Zero()), Status::InvalidArgument);
+  EXPECT_FALSE(cs.active());
+  const auto out = cs.step(2.0);
+  EXPECT_EQ(out.status, Status::NotInitialized);
+  EXPECT_TRUE(out.p_xy_sp_m.allFinite());
+  // within the bounds a search far from the origin runs, finite
+  ASSERT_EQ(cs.start(1.0, Vec2<double>(9e6, -9e6), Vec2<double>(9e6 + 3.0, -9e6)), Status::Ok);
+  for (double t = 1.0; t < 60.0; t += 0.5) EXPECT_TRUE(cs.step(t).p_xy_sp_m.allFinite()) << t;
+}
+
 TEST(Contract, CircleSearchStepNaNTime) {
   CircleSearch<double> cs;
   ASSERT_EQ(cs.start(0.0, Vec2<double>::Zero(), Vec2<double>::Zero()), Status::Ok);
@@ -1975,6 +2013,12 @@ TEST(Contract, ParamsFusionValidate) {
       {[](P& p) { p.planar.min_area_px2 = -1.0; }, "planar.min_area_px2"},
       {[](P& p) { p.planar.min_corner_sine = 1.0; }, "planar.min_corner_sine"},
       {[](P& p) { p.planar.min_corner_sine = kNaN; }, "planar.min_corner_sine"},
+      {[](P& p) { p.planar.refine_params.max_iterations = -1; }, "planar.refine_params.max_iterations"},
+      {[](P& p) { p.planar.refine_params.huber_px = kNaN; }, "planar.refine_params.huber_px"},
+      {[](P& p) { p.planar.refine_params.step_tolerance = -1.0; }, "planar.refine_params.step_tolerance"},
+      {[](P& p) { p.planar.refine_params.cost_tolerance = 1.0; }, "planar.refine_params.cost_tolerance"},
+      {[](P& p) { p.planar.refine_params.initial_lambda = kNaN; }, "planar.refine_params.initial_lambda"},
+      {[](P& p) { p.planar.refine_params.min_depth_m = kNaN; }, "planar.refine_params.min_depth_m"},
   });
 }
 
@@ -2403,6 +2447,35 @@ TEST(Contract, ControllerVehicleStateHugeAcceleration) {
   }));
 }
 
+TEST(Contract, ControllerVehicleStateAbsurdPosition) {
+  // A review's case: states at -1e308 and +1e308 m a second apart, then steps between them. Before the
+  // bound the interpolated position (Inf; at the first state 0 * Inf = NaN) became Rendezvous's
+  // setpoint. Both are refused with InvalidArgument; every setpoint stays finite, and a real state
+  // after them is taken.
+  Ctl c(reference_pad<double>());
+  VehicleState<double> a;
+  a.t = 0.0;
+  a.p_world_m.x() = -1e308;
+  VehicleState<double> b = a;
+  b.t = 1.0;
+  b.p_world_m.x() = 1e308;
+  EXPECT_EQ(c.push_vehicle_state(a), Status::InvalidArgument);
+  EXPECT_EQ(c.push_vehicle_state(b), Status::InvalidArgument);
+  for (const double t : {0.0, 0.5, 1.0}) {
+    const Setpoint<double> sp = c.step(t);
+    EXPECT_FALSE(sp.valid) << t;
+    EXPECT_TRUE(sp.position_ned.allFinite()) << t;
+    EXPECT_TRUE(std::isfinite(sp.yaw_rad)) << t;
+  }
+  VehicleState<double> real;
+  real.t = 1.5;
+  real.p_world_m = Vec3<double>(1.0, 2.0, -3.0);
+  EXPECT_EQ(c.push_vehicle_state(real), Status::Ok);
+  const Setpoint<double> sp = c.step(1.5);
+  EXPECT_TRUE(sp.valid);
+  EXPECT_TRUE(sp.position_ned.allFinite());
+}
+
 TEST(Contract, ControllerVehicleStateFutureStamp) {
   // A vehicle state stamped far in the future (1000 s here: a host clock glitch) is refused with
   // TimeInFuture — more than kMaxFutureStampS (0.5 s) after the controller's clock (the last step,
@@ -2793,6 +2866,8 @@ TEST(Contract, ControllerVesselFixBad) {
   EXPECT_EQ(s.ctl.push_vessel_fix(s.t + 0.01, Vec3<double>(kNaN, 0, 0)), Status::NonFinite);
   EXPECT_EQ(s.ctl.push_vessel_fix(s.t - 1.0, Vec3<double>(50, 0, 0)), Status::TimeOutOfOrder);
   EXPECT_EQ(s.ctl.push_vessel_fix(s.t, Vec3<double>(50, 0, 0)), Status::TimeRepeated);
+  EXPECT_EQ(s.ctl.push_vessel_fix(s.t + 0.01, Vec3<double>(1e308, 0, 0)), Status::InvalidArgument);
+  EXPECT_EQ(s.ctl.push_vessel_fix(s.t + 0.01, Vec3<double>(0, -1e7, 0)), Status::InvalidArgument);
   EXPECT_TRUE(same_run(s, twin, 50));
 }
 

@@ -1184,6 +1184,38 @@ TEST(LandingControllerScenario, HoveringTooLongGoesToSearching) {
   EXPECT_EQ(h.bad_setpoints, 0);
 }
 
+TEST(LandingControllerScenario, AVesselFixThatComesOnlyDuringTheSearchMovesItWithTheVessel) {
+  // GIVEN a vessel 3.6 km from the host's NED origin whose GNSS is silent, a vehicle that found its pad
+  // and then lost it long enough to search
+  Host h = host_above_pad(1.5, 0.5, 6.0, 21);
+  const Vec3<double> far(3000.0, -2000.0, 0.0);
+  h.deck.p0_ned = far;
+  h.p += far;
+  h.fix_on = false;
+  ASSERT_TRUE(h.run_until_state(LandingState::Tracking, 15.0)) << events_string(h.c);
+  h.follow = false;
+  h.camera_on = false;
+  ASSERT_TRUE(h.run_until_state(LandingState::Searching, 15.0)) << events_string(h.c);
+  h.follow = true;
+  h.run(1.0);
+  ASSERT_EQ(h.c.state(), LandingState::Searching);
+  // WHEN the vessel's first fix arrives during the search
+  Vec3<double> before = h.sp.position_ned;
+  double worst_jump = 0.0;
+  h.fix_on = true;
+  for (int i = 0; i < 150; ++i) {  // 3 s, steps every 20 ms
+    h.run(0.02);
+    worst_jump = std::max(worst_jump, (h.sp.position_ned - before).head<2>().norm());
+    before = h.sp.position_ned;
+  }
+  // THEN the search goes on from where it was (the setpoint moves at the search's speed, 2 m/s: under
+  // 0.1 m per step), instead of jumping by the vessel's distance from the origin
+  EXPECT_EQ(h.c.state(), LandingState::Searching) << events_string(h.c);
+  EXPECT_LT(worst_jump, 0.1);
+  EXPECT_LT((h.sp.position_ned.head<2>() - far.head<2>()).norm(), 30.0);
+  EXPECT_EQ(h.bad_setpoints, 0);
+}
+
 TEST(LandingControllerScenario, EmptyFramesLowDownAscend) {
   // GIVEN a vehicle tracking below ascend_below_height_m
   Host h = host_in_tracking(15);

@@ -32,15 +32,27 @@ struct VehicleState {
   Vec3<Scalar> a_world_mps2 = Vec3<Scalar>::Constant(std::numeric_limits<Scalar>::quiet_NaN());
 };
 
-/// Checks a state from the host: finite fields and a unit quaternion (norm
-/// within 1e-2 of 1, then normalised); an acceleration with any non-finite
-/// component becomes unknown (all NaN). Returns NonFinite, TimeNonFinite,
-/// InvalidRotation or Ok.
+/// m: no position component of a vehicle state reaches this (a local NED frame spans far less).
+inline constexpr double kMaxVehiclePositionM = 1e7;
+/// m/s: nor a velocity component this.
+inline constexpr double kMaxVehicleSpeedMps = 1e3;
+
+/// Checks a state from the host: finite fields, magnitudes a vehicle can have
+/// (|position| components under kMaxVehiclePositionM, |velocity| under
+/// kMaxVehicleSpeedMps: beyond them, interpolating or extrapolating two states
+/// could overflow to a non-finite setpoint) and a unit quaternion (norm within
+/// 1e-2 of 1, then normalised); an acceleration with any non-finite component
+/// becomes unknown (all NaN). Returns NonFinite, TimeNonFinite,
+/// InvalidArgument, InvalidRotation or Ok.
 template <typename Scalar>
 [[nodiscard]] inline Status sanitize(VehicleState<Scalar>& s) noexcept {
   if (!std::isfinite(s.t)) return Status::TimeNonFinite;
   if (!s.p_world_m.allFinite() || !s.v_world_mps.allFinite() || !s.world_q_body.coeffs().allFinite()) {
     return Status::NonFinite;
+  }
+  if (!(s.p_world_m.cwiseAbs().maxCoeff() < Scalar(kMaxVehiclePositionM)) ||
+      !(s.v_world_mps.cwiseAbs().maxCoeff() < Scalar(kMaxVehicleSpeedMps))) {
+    return Status::InvalidArgument;
   }
   const Scalar n = s.world_q_body.norm();
   if (!(std::abs(n - Scalar(1)) <= Scalar(1e-2))) return Status::InvalidRotation;
@@ -61,7 +73,8 @@ class VehicleHistory {
   explicit VehicleHistory(double max_extrapolation_s = 0.1) noexcept : max_extrapolation_s_(max_extrapolation_s) {}
 
   /// Appends a state. Rejected (history unchanged): TimeNonFinite, NonFinite,
-  /// InvalidRotation, TimeOutOfOrder, TimeRepeated.
+  /// InvalidArgument (a magnitude beyond kMaxVehiclePositionM or kMaxVehicleSpeedMps), InvalidRotation,
+  /// TimeOutOfOrder, TimeRepeated.
   [[nodiscard]] Status push(State s) noexcept {
     const Status v = sanitize(s);
     if (v != Status::Ok) return v;

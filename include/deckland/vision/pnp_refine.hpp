@@ -35,6 +35,20 @@ struct RefineParams {
   Scalar cost_tolerance = Scalar(1e-12);
   Scalar initial_lambda = Scalar(1e-4);  ///< LM damping, relative to diag(H)
   Scalar min_depth_m = Scalar(1e-3);   ///< points closer to the image plane than this are "behind the camera"
+
+  /// nullptr when every field is valid, else the name of the first bad one: max_iterations in
+  /// [0, 1000] (0: no refinement), huber_px, step_tolerance and min_depth_m finite and >= 0,
+  /// cost_tolerance in [0, 1), initial_lambda finite and > 0.
+  [[nodiscard]] const char* validate() const noexcept {
+    const auto nonneg = [](Scalar v) { return std::isfinite(v) && v >= Scalar(0); };
+    if (max_iterations < 0 || max_iterations > 1000) return "max_iterations";
+    if (!nonneg(huber_px)) return "huber_px";
+    if (!nonneg(step_tolerance)) return "step_tolerance";
+    if (!(nonneg(cost_tolerance) && cost_tolerance < Scalar(1))) return "cost_tolerance";
+    if (!(std::isfinite(initial_lambda) && initial_lambda > Scalar(0))) return "initial_lambda";
+    if (!nonneg(min_depth_m)) return "min_depth_m";
+    return nullptr;
+  }
 };
 
 template <typename Scalar_ = double>

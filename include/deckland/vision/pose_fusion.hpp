@@ -47,6 +47,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 
 #include <Eigen/Cholesky>
@@ -155,6 +156,19 @@ struct FusionParams {
     if (!(std::isfinite(planar.min_corner_sine) && planar.min_corner_sine >= Scalar(0) &&
           planar.min_corner_sine < Scalar(1)))
       return "planar.min_corner_sine";
+    if (const char* f = planar.refine_params.validate()) {
+      // the field's name under its group, as a constant string
+      static constexpr const char* kNames[][2] = {{"max_iterations", "planar.refine_params.max_iterations"},
+                                                  {"huber_px", "planar.refine_params.huber_px"},
+                                                  {"step_tolerance", "planar.refine_params.step_tolerance"},
+                                                  {"cost_tolerance", "planar.refine_params.cost_tolerance"},
+                                                  {"initial_lambda", "planar.refine_params.initial_lambda"},
+                                                  {"min_depth_m", "planar.refine_params.min_depth_m"}};
+      for (const auto& n : kNames) {
+        if (std::strcmp(f, n[0]) == 0) return n[1];
+      }
+      return "planar.refine_params";
+    }
     return nullptr;
   }
 };
