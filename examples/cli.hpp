@@ -1,4 +1,4 @@
-// examples/cli.hpp — command-line number parsing shared by the example programs.
+// examples/cli.hpp — command-line number parsing, and closing a written file, shared by the example programs.
 //
 // Each parser takes the whole string (trailing characters, an empty string,
 // overflow or a non-finite value are refused) and writes `out` only on success.
@@ -7,10 +7,17 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <string>
 
 namespace deckland::examples {
+
+/// Closes a file the program wrote: false when a write failed (a full disk, /dev/full) or the close did.
+inline bool close_output(std::FILE* f) {
+  const bool write_failed = std::ferror(f) != 0;
+  return std::fclose(f) == 0 && !write_failed;
+}
 
 /// A finite double, the whole string.
 inline bool parse_double(const char* s, double& out) {

@@ -273,6 +273,7 @@ int main(int argc, char** argv) {
       sway = true;
     } else if (std::strcmp(a, "--json") == 0) {
       json = true;
+      heave_flags = true;
     } else if (std::strcmp(a, "--seeds") == 0) {
       if (!deckland::examples::parse_long(v, 1, 1000, seeds)) {
         std::fprintf(stderr, "deckland-deck-prediction: --seeds needs an integer in 1..1000, got '%s'\n", v ? v : "");
@@ -307,7 +308,7 @@ int main(int argc, char** argv) {
   }
 
   if (sway && heave_flags) {
-    std::fprintf(stderr, "deckland-deck-prediction: --model and --skip are for the heave table, not --sway\n");
+    std::fprintf(stderr, "deckland-deck-prediction: --model, --skip and --json are for the heave table, not --sway\n");
     return 2;
   }
   if (sway) {

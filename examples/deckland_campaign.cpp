@@ -62,8 +62,9 @@ void usage() {
       "  --second-order-heave deckland's heave filter models the deck acceleration as a second-order\n"
       "                       low-pass (HeaveFilterParams::deck_accel_model = SecondOrder; Singer by default)\n"
       "  --jobs N             worker threads (default: all cores)\n"
-      "  --json FILE          write every run and every cell as JSON (- = stdout); each run carries\n"
-      "                       the deckland-sim command that flies it again (\"replay\")\n"
+      "  --json FILE          write every run and every cell as JSON (- = stdout, the table then on\n"
+      "                       stderr); each run carries the deckland-sim command that flies it again\n"
+      "                       (\"replay\"). The file is opened before any landing is flown\n"
       "  --plot FILE.png      heat map of the success rate per cell and touchdown scatter\n"
       "                       (/usr/bin/python3 with python3-matplotlib)\n"
       "  --quiet              no progress bar\n",
@@ -151,6 +152,13 @@ int main(int argc, char** argv) {
   std::string json_path, plot_path;
   bool quiet = false, accel_predictor = false, second_order_heave = false, pad_oracle = false;
   std::string faults_arg = "none", oracle_arg = "off";
+  bool seen_sea_state = false, seen_hs = false, seen_wind = false;
+  // a flag that takes one number, not a list
+  const auto one_double = [&](const std::string& flag, const std::string& val, double lo, double hi) {
+    const std::vector<double> v = doubles(flag, val, lo, hi);
+    if (v.size() != 1) fail("'" + flag + "' takes one value, not a list ('" + val + "')");
+    return v.front();
+  };
   for (int i = 1; i < argc; ++i) {
     const std::string flag = argv[i];
     if (flag == "--help" || flag == "-h") {
@@ -173,15 +181,17 @@ int main(int argc, char** argv) {
       second_order_heave = true;
       continue;
     }
-    if (i + 1 >= argc) fail("flag '" + flag + "' needs a value (see --help)");
+    if (i + 1 >= argc) fail("flag '" + flag + "' is unknown or needs a value (see --help)");
     const std::string val = argv[++i];
     if (flag == "--sea-state") {
+      seen_sea_state = true;
       sea_states.clear();
       for (double v : doubles(flag, val, 0, 6)) {
         if (v != std::floor(v)) fail("bad value '" + val + "' in --sea-state (integers 0-6)");
         sea_states.push_back(static_cast<int>(v));
       }
     } else if (flag == "--hs") {
+      seen_hs = true;
       hs_list = doubles(flag, val, 0, 6);
     } else if (flag == "--drift") {
       drifts = doubles(flag, val, 0, 3);
@@ -190,11 +200,12 @@ int main(int argc, char** argv) {
     } else if (flag == "--transit") {
       transits = doubles(flag, val, 0, 5);
     } else if (flag == "--wind") {
+      seen_wind = true;
       winds = doubles(flag, val, 0, 20);
     } else if (flag == "--wind-max") {
-      wind_max = doubles(flag, val, 0, 20).front();
+      wind_max = one_double(flag, val, 0, 20);
     } else if (flag == "--gust-max") {
-      gust_max = doubles(flag, val, 0, 10).front();
+      gust_max = one_double(flag, val, 0, 10);
     } else if (flag == "--latency") {
       latencies = doubles(flag, val, 0, 0.45);
     } else if (flag == "--runs") {
@@ -228,6 +239,19 @@ int main(int argc, char** argv) {
       fail("unknown flag '" + flag + "' (see --help)");
     }
   }
+  if (seen_sea_state && seen_hs) fail("--sea-state and --hs exclude each other (--hs sets the wave height itself)");
+  if (seen_wind && wind_max >= 0) fail("--wind and --wind-max exclude each other (--wind-max draws each run's wind)");
+  if (json_path == "-" && !plot_path.empty()) fail("--plot needs the JSON in a file: --json FILE, not -");
+  // the outputs are opened before any landing is flown: a path that cannot be written fails now
+  std::string json_file = json_path;
+  if (!plot_path.empty() && json_file.empty()) json_file = plot_path + ".json";
+  std::FILE* json_out = nullptr;
+  if (!json_file.empty() && json_file != "-") {
+    json_out = std::fopen(json_file.c_str(), "w");
+    if (json_out == nullptr) fail("cannot write '" + json_file + "'");
+  }
+  // with the JSON on stdout the table goes to stderr
+  std::FILE* const table = json_file == "-" ? stderr : stdout;
   // the grid
   std::vector<Cell> cells;
   std::vector<std::pair<int, double>> seas;
@@ -295,23 +319,24 @@ int main(int argc, char** argv) {
     }
   };
   std::vector<std::thread> pool;
-  for (unsigned j = 0; j < std::min<unsigned>(jobs, static_cast<unsigned>(work.size())); ++j) pool.emplace_back(worker);
+  const unsigned threads = std::min<unsigned>(jobs, static_cast<unsigned>(work.size()));
+  for (unsigned j = 0; j < threads; ++j) pool.emplace_back(worker);
   for (auto& th : pool) th.join();
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (!quiet) std::fprintf(stderr, "\n");
   // per cell
   if (accel_predictor)
-    std::printf("deckland with the deck acceleration predictor (LandingParams::deck_accel_prediction)\n");
+    std::fprintf(table, "deckland with the deck acceleration predictor (LandingParams::deck_accel_prediction)\n");
   if (second_order_heave)
-    std::printf("deckland's heave filter with the second-order deck acceleration model (DeckAccelModel::SecondOrder)\n");
+    std::fprintf(table, "deckland's heave filter with the second-order deck acceleration model (DeckAccelModel::SecondOrder)\n");
   if (oracle != sim::DeckOracle::Off)
-    std::printf("deck oracle '%s': the TRUE deck vertical motion fed forward to deckland (a diagnostic bound, not a\n"
+    std::fprintf(table, "deck oracle '%s': the TRUE deck vertical motion fed forward to deckland (a diagnostic bound, not a\n"
                 "landing; paper and baseline send no vertical deck feed-forward and are unchanged)\n",
                 sim::to_string(oracle));
   if (pad_oracle)
-    std::printf("pad oracle: the TRUE pad horizontal acceleration fed forward to deckland (a diagnostic bound, not a\n"
+    std::fprintf(table, "pad oracle: the TRUE pad horizontal acceleration fed forward to deckland (a diagnostic bound, not a\n"
                 "landing; paper and baseline are unchanged)\n");
-  std::printf("%-9s %-5s %-5s %-6s %-5s %-5s %-6s | %-6s %-13s | %-4s %-4s %-4s %-4s %-4s %-4s | %-11s | %-11s | %-5s\n",
+  std::fprintf(table, "%-9s %-5s %-5s %-6s %-5s %-5s %-6s | %-6s %-13s | %-4s %-4s %-4s %-4s %-4s %-4s | %-11s | %-11s | %-5s\n",
               "ctrl", "Hs", "drift", "dir", "trans", "wind", "lat", "landed", "95% interval", "land", "hard", "miss",
               "roll", "abrt", "tout", "offset p50/95", "relvz p50/95", "t p50");
   struct CellStats {
@@ -335,7 +360,7 @@ int main(int argc, char** argv) {
     const int n = runs, k = s.counts[0];
     wilson(k, n, s.lo, s.hi);
     const Cell& ce = cells[c];
-    std::printf("%-9s %-5.2f %-5.2f %-6.0f %-5.2f %-5s %-6.2f | %5.1f%% [%5.1f, %5.1f] | %-4d %-4d %-4d %-4d %-4d %-4d | %5.3f %5.3f | %5.2f %5.2f | %5.1f\n",
+    std::fprintf(table, "%-9s %-5.2f %-5.2f %-6.0f %-5.2f %-5s %-6.2f | %5.1f%% [%5.1f, %5.1f] | %-4d %-4d %-4d %-4d %-4d %-4d | %5.3f %5.3f | %5.2f %5.2f | %5.1f\n",
                 examples::to_string(ce.controller), ce.hs, ce.drift, ce.drift_dir_deg, ce.transit,
                 wind_max >= 0 ? ("<=" + num(wind_max, 0)).c_str() : num(ce.wind, 1).c_str(), ce.latency, 100.0 * k / n,
                 100.0 * s.lo, 100.0 * s.hi, s.counts[0], s.counts[1], s.counts[2], s.counts[3], s.counts[4], s.counts[5],
@@ -344,8 +369,8 @@ int main(int argc, char** argv) {
   }
   double sim_time = 0;
   for (const Run& r : work) sim_time += r.out.result.sim_time_s;
-  std::printf("%zu landings in %.1f s on %u threads: %.1f landings/s (%.0f s simulated, %.0f x real time)\n", work.size(),
-              wall, jobs, double(work.size()) / wall, sim_time, sim_time / wall);
+  std::fprintf(table, "%zu landings in %.1f s on %u threads: %.1f landings/s (%.0f s simulated, %.0f x real time)\n", work.size(),
+              wall, threads, double(work.size()) / wall, sim_time, sim_time / wall);
   // JSON
   const auto write_json = [&](std::FILE* f) {
     std::fprintf(f, "{\"landings\":%zu,\"wall_s\":%s,\"landings_per_s\":%s,\"deck_oracle\":\"%s\",\"pad_oracle\":%s,\"accel_predictor\":%s,\"second_order_heave\":%s,\"cells\":[",
@@ -396,16 +421,12 @@ int main(int argc, char** argv) {
     }
     std::fprintf(f, "]}\n");
   };
-  std::string json_file = json_path;
-  if (!plot_path.empty() && json_file.empty()) json_file = plot_path + ".json";
-  if (!json_file.empty()) {
-    if (json_file == "-") {
-      write_json(stdout);
-    } else {
-      std::FILE* f = std::fopen(json_file.c_str(), "w");
-      if (f == nullptr) fail("cannot write '" + json_file + "'");
-      write_json(f);
-      std::fclose(f);
+  if (json_file == "-") write_json(stdout);
+  if (json_out != nullptr) {
+    write_json(json_out);
+    if (!examples::close_output(json_out)) {
+      std::fprintf(stderr, "deckland-campaign: writing '%s' failed\n", json_file.c_str());
+      return 1;
     }
   }
   if (!plot_path.empty()) {
@@ -417,7 +438,7 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "deckland-campaign: plotting failed (%s)\n", cmd.c_str());
       return 1;
     }
-    std::printf("plot written to %s\n", plot_path.c_str());
+    std::fprintf(table, "plot written to %s\n", plot_path.c_str());
   }
   return 0;
 }

@@ -67,6 +67,12 @@ void usage(std::FILE* f) {
   std::exit(2);
 }
 
+std::string cell_text(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", v);
+  return b;
+}
+
 bool read_replay(const std::string& path, std::vector<sim::TelemetrySample>& out, std::string& err) {
   std::ifstream in(path);
   if (!in) {
@@ -77,6 +83,7 @@ bool read_replay(const std::string& path, std::vector<sim::TelemetrySample>& out
   int lineno = 0;
   while (std::getline(in, line)) {
     ++lineno;
+    if (!line.empty() && line.back() == '\r') line.pop_back();  // a CRLF file
     if (line.empty() || line[0] == '#') continue;
     if (line.find_first_of("abcdfghijklmnopqrsuvwxyz") != std::string::npos && out.empty()) continue;  // header
     std::stringstream ss(line);
@@ -89,6 +96,11 @@ bool read_replay(const std::string& path, std::vector<sim::TelemetrySample>& out
     }
     if (k != 7) {
       err = path + ":" + std::to_string(lineno) + ": expected 7 numbers (t,north,east,down,roll,pitch,yaw)";
+      return false;
+    }
+    if (!out.empty() && !(v[0] > out.back().t_s)) {
+      err = path + ":" + std::to_string(lineno) + ": time " + cell_text(v[0]) + " s is not after the previous sample's " +
+            cell_text(out.back().t_s) + " s (the log's times must increase)";
       return false;
     }
     sim::TelemetrySample s;
@@ -156,7 +168,7 @@ int main(int argc, char** argv) {
       o.scenario.pad_oracle = true;
       continue;
     }
-    if (i + 1 >= argc) fail("flag '" + flag + "' needs a value (see --help)");
+    if (i + 1 >= argc) fail("flag '" + flag + "' is unknown or needs a value (see --help)");
     const std::string val = argv[++i];
     double d = 0.0;
     std::uint64_t u = 0;
@@ -280,7 +292,10 @@ int main(int argc, char** argv) {
     std::printf("t=%6.1f s  %s -> %s  (%s)\n", e.t, to_string(e.from), to_string(e.to), describe_reason(e, why, sizeof why));
   };
   const examples::FlightOutput out = examples::fly(o, on_tick, on_event);
-  if (csv != nullptr) std::fclose(csv);
+  if (csv != nullptr && !examples::close_output(csv)) {
+    std::fprintf(stderr, "deckland-sim: writing '%s' failed\n", csv_file.c_str());
+    return 1;
+  }
   const sim::FlightResult& r = out.result;
   const sim::Touchdown& td = r.touchdown;
   const double speedup = out.wall_s > 0.0 ? r.sim_time_s / out.wall_s : 0.0;

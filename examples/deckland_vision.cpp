@@ -1194,6 +1194,7 @@ int run_replay(const ReplayConfig& cfg) {
     out = std::fopen(cfg.out.c_str(), "w");
     if (out == nullptr) return fail("replay", "--out: cannot create '" + cfg.out + "'");
   }
+  bool write_failed = false;  // an output that could not be written: exit 1 after the summary
   std::fprintf(out, "frame,tags_seen,ids,method,n_used,x,y,z,qw,qx,qy,qz,reproj_rms_px,status%s\n",
                truth.empty() ? "" : ",err_pos_m,err_rot_deg");
 
@@ -1291,10 +1292,15 @@ int run_replay(const ReplayConfig& cfg) {
       std::string werr;
       if (!examples::write_file(path, examples::encode_ppm(ann), werr)) {
         std::fprintf(stderr, "deckland-vision replay: %s\n", werr.c_str());
+        write_failed = true;
       }
     }
   }
-  if (out != stdout) std::fclose(out);
+  if (out != stdout && !examples::close_output(out)) {
+    std::fprintf(stderr, "deckland-vision replay: writing '%s' failed\n", cfg.out.c_str());
+    write_failed = true;
+  }
+  if (out == stdout && std::fflush(stdout) != 0) write_failed = true;
   const int readable_frames = n_frames - n_unreadable;
   std::fprintf(stderr,
                "deckland-vision replay: %d frames (%d unreadable), a pose in %d; tags per readable frame: mean %.2f, "
@@ -1307,7 +1313,7 @@ int run_replay(const ReplayConfig& cfg) {
                  "  against --truth: position error median %.4f m, p95 %.4f m; rotation error median %.3f deg\n",
                  median_of(pos_err), percentile_of(pos_err, 0.95), median_of(rot_err));
   }
-  return 0;
+  return write_failed ? 1 : 0;
 }
 
 // =====================================================================  commands

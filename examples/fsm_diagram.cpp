@@ -14,6 +14,11 @@ int main(int argc, char** argv) {
       dot = true;
     } else if (std::strcmp(argv[i], "--mermaid") == 0) {
       dot = false;
+    } else if (std::strcmp(argv[i], "--help") == 0 || std::strcmp(argv[i], "-h") == 0) {
+      std::printf("usage: deckland-fsm-diagram [--mermaid | --dot]\n"
+                  "  prints the landing state machine from its transition table: Mermaid stateDiagram-v2\n"
+                  "  (the default, as in the README) or Graphviz DOT\n");
+      return 0;
     } else {
       std::fprintf(stderr, "deckland-fsm-diagram: unknown flag '%s' (use --mermaid or --dot)\n", argv[i]);
       return 2;

@@ -16,6 +16,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <limits>
 #include <vector>
 
 #include "cli.hpp"
@@ -87,11 +88,13 @@ int main(int argc, char** argv) {
     double altitude_m;
     double median[3];
     double p95[3];
+    long failed[3];  ///< views the method gave no pose for (its status counted, not an error of the program)
   };
   std::vector<Row> rows;
   StaticVector<TagObservation<double>, PadLayout<double>::Capacity> obs;
   for (const double alt : kAltitudes) {
     std::vector<double> err[3];
+    long failed[3] = {0, 0, 0};
     long n = 0;
     long attempts = 0;
     while (n < views) {
@@ -106,19 +109,19 @@ int main(int argc, char** argv) {
       ++n;
       for (int m = 0; m < 3; ++m) {
         const auto r = fusion.fuse(obs, kMethods[m]);
-        if (!r.ok()) {
-          std::fprintf(stderr, "deckland-fusion-accuracy: %s failed (%s) at %.1f m\n", to_string(kMethods[m]),
-                       to_string(r.status), alt);
-          return 1;
+        if (!r.ok()) {  // with heavy noise a view can be inconsistent or degenerate: counted, no error
+          ++failed[m];
+          continue;
         }
         err[m].push_back((r.camera_T_platform.translation() - truth.translation()).norm());
       }
     }
-    Row row{alt, {}, {}};
+    Row row{alt, {}, {}, {failed[0], failed[1], failed[2]}};
     for (int m = 0; m < 3; ++m) {
       std::sort(err[m].begin(), err[m].end());
-      row.median[m] = err[m][err[m].size() / 2];
-      row.p95[m] = err[m][err[m].size() * 95 / 100];
+      const double nan = std::numeric_limits<double>::quiet_NaN();
+      row.median[m] = err[m].empty() ? nan : err[m][err[m].size() / 2];
+      row.p95[m] = err[m].empty() ? nan : err[m][err[m].size() * 95 / 100];
     }
     rows.push_back(row);
   }
@@ -129,19 +132,23 @@ int main(int argc, char** argv) {
                 views, static_cast<unsigned long long>(seed), noise_px);
     for (std::size_t i = 0; i < rows.size(); ++i) {
       for (int m = 0; m < 3; ++m) {
-        std::printf("%s\n  {\"altitude_m\": %.1f, \"method\": \"%s\", \"median_m\": %.6f, \"p95_m\": %.6f}",
-                    (i == 0 && m == 0) ? "" : ",", rows[i].altitude_m, to_string(kMethods[m]), rows[i].median[m],
-                    rows[i].p95[m]);
+        char med[32], p95[32];
+        std::snprintf(med, sizeof med, std::isfinite(rows[i].median[m]) ? "%.6f" : "null", rows[i].median[m]);
+        std::snprintf(p95, sizeof p95, std::isfinite(rows[i].p95[m]) ? "%.6f" : "null", rows[i].p95[m]);
+        std::printf("%s\n  {\"altitude_m\": %.1f, \"method\": \"%s\", \"median_m\": %s, \"p95_m\": %s, \"failed\": %ld}",
+                    (i == 0 && m == 0) ? "" : ",", rows[i].altitude_m, to_string(kMethods[m]), med, p95,
+                    rows[i].failed[m]);
       }
     }
     std::printf("\n]}\n");
     return 0;
   }
   std::printf("pad-centre position error (m) over %ld random views, %g px corner noise\n", views, noise_px);
-  std::printf("%-8s %-12s %10s %10s\n", "alt (m)", "method", "median", "p95");
+  std::printf("%-8s %-12s %10s %10s %8s\n", "alt (m)", "method", "median", "p95", "no pose");
   for (const Row& row : rows) {
     for (int m = 0; m < 3; ++m) {
-      std::printf("%-8.1f %-12s %10.4f %10.4f\n", row.altitude_m, to_string(kMethods[m]), row.median[m], row.p95[m]);
+      std::printf("%-8.1f %-12s %10.4f %10.4f %8ld\n", row.altitude_m, to_string(kMethods[m]), row.median[m], row.p95[m],
+                  row.failed[m]);
     }
   }
   std::printf("Joint / PaperLinear median: %.2f at 3 m, %.2f at 6 m (issue 2 asks at most 0.25)\n",

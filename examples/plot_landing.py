@@ -31,8 +31,11 @@ def load(path):
             v = r[name]
             out.append(float(v) if v not in ("", "null", "nan") else float("nan"))
         return out
-    data = {k: col(k) for k in rows[0] if k != "state"}
-    data["state"] = [r["state"] for r in rows]
+    # text columns (state, backoff_reason) stay text
+    text = {"state", "backoff_reason"}
+    data = {k: col(k) for k in rows[0] if k not in text}
+    for k in text & set(rows[0]):
+        data[k] = [r[k] for r in rows]
     return data
 
 

@@ -94,9 +94,11 @@ if(TARGET deckland-sim)
   add_test(NAME deckland_sim_bad_flag_exits_2
     COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:deckland-sim>;--drift;fast" -DCODE=2 -DTEXT=--drift
       -P ${CMAKE_CURRENT_SOURCE_DIR}/examples/expect_exit.cmake)
+  # the quick start's landing with its plot: exit 0 (plotting included) and landed
   add_test(NAME deckland_sim_default_landing_with_plot
-    COMMAND deckland-sim --quiet --plot ${CMAKE_CURRENT_BINARY_DIR}/landing.png)
-  set_tests_properties(deckland_sim_default_landing_with_plot PROPERTIES PASS_REGULAR_EXPRESSION "outcome: landed")
+    COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:deckland-sim>;--quiet;--plot;${CMAKE_CURRENT_BINARY_DIR}/landing.png"
+      "-DPATTERN=outcome: landed.*plot written to"
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/examples/expect_stdout.cmake)
   add_test(NAME deckland_sim_bad_oracle_exits_2
     COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:deckland-sim>;--oracle;always" -DCODE=2 -DTEXT=--oracle
       -P ${CMAKE_CURRENT_SOURCE_DIR}/examples/expect_exit.cmake)
@@ -115,14 +117,23 @@ if(TARGET deckland-sim)
     COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:deckland-sim>;--pad-oracle;--json"
       "-DPATTERN=\"outcome\":\"landed\".*\"pad_oracle\":true"
       -P ${CMAKE_CURRENT_SOURCE_DIR}/examples/expect_stdout.cmake)
-  # the pad track's retractions reach the JSON: with every fault on, seed 5 retracts one fused pose and lands
+  # the pad track's retractions reach the JSON: with every fault on, seed 98 retracts one fused pose and lands
   add_test(NAME deckland_sim_pad_retractions
-    COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:deckland-sim>;--seed;5;--sea-state;3;--faults;all;--json"
+    COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:deckland-sim>;--seed;98;--sea-state;3;--faults;all;--json"
       "-DPATTERN=\"outcome\":\"landed\".*\"pad_retractions\":[1-9]"
       -P ${CMAKE_CURRENT_SOURCE_DIR}/examples/expect_stdout.cmake)
+  # a replay log whose times do not increase is refused, naming its line (it used to fly a still deck)
+  add_test(NAME deckland_sim_replay_out_of_order_exits_2
+    COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:deckland-sim>;--replay;${CMAKE_CURRENT_SOURCE_DIR}/examples/replay_out_of_order.csv"
+      -DCODE=2 -DTEXT=replay_out_of_order.csv:4 -P ${CMAKE_CURRENT_SOURCE_DIR}/examples/expect_exit.cmake)
+  # a log that cannot be written (a full disk) is an error, exit 1
+  add_test(NAME deckland_sim_csv_write_failure_exits_1
+    COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:deckland-sim>;--quiet;--csv;/dev/full"
+      -DCODE=1 -DTEXT=failed -P ${CMAKE_CURRENT_SOURCE_DIR}/examples/expect_exit.cmake)
   set_tests_properties(deckland_sim_same_seed_same_csv deckland_sim_bad_flag_exits_2 deckland_sim_default_landing_with_plot
     deckland_sim_bad_oracle_exits_2 deckland_sim_accel_predictor deckland_sim_second_order_heave deckland_sim_pad_oracle
-    deckland_sim_pad_retractions PROPERTIES LABELS "example")
+    deckland_sim_pad_retractions deckland_sim_replay_out_of_order_exits_2 deckland_sim_csv_write_failure_exits_1
+    PROPERTIES LABELS "example")
 endif()
 if(TARGET deckland-campaign)
   # one landing, its JSON: every run carries the deckland-sim command that flies it again
@@ -141,8 +152,26 @@ if(TARGET deckland-campaign)
       "-DCMD=$<TARGET_FILE:deckland-campaign>;--runs;1;--jobs;1;--quiet;--pad-oracle;--json;-"
       "-DPATTERN=\"pad_oracle\":true.*\"replay\":\"deckland-sim [^\"]* --pad-oracle\""
       -P ${CMAKE_CURRENT_SOURCE_DIR}/examples/expect_stdout.cmake)
+  # --json - is JSON alone on stdout (the table goes to stderr)
+  add_test(NAME deckland_campaign_json_stdout_is_json
+    COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:deckland-campaign>;--runs;1;--jobs;1;--quiet;--json;-"
+      "-DPATTERN=^\\{\"landings\":1,"
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/examples/expect_stdout.cmake)
+  # flags that exclude each other, and a list where one value goes, exit 2 before anything is flown
+  add_test(NAME deckland_campaign_wind_and_wind_max_exit_2
+    COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:deckland-campaign>;--wind;0,5;--wind-max;8"
+      -DCODE=2 -DTEXT=--wind-max -P ${CMAKE_CURRENT_SOURCE_DIR}/examples/expect_exit.cmake)
+  add_test(NAME deckland_campaign_wind_max_list_exits_2
+    COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:deckland-campaign>;--wind-max;1,2"
+      -DCODE=2 -DTEXT=--wind-max -P ${CMAKE_CURRENT_SOURCE_DIR}/examples/expect_exit.cmake)
+  # an output that cannot be written fails before the landings are flown
+  add_test(NAME deckland_campaign_unwritable_json_exits_2
+    COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:deckland-campaign>;--runs;2000;--json;/nonexistent-dir/x.json"
+      -DCODE=2 -DTEXT=/nonexistent-dir/x.json -P ${CMAKE_CURRENT_SOURCE_DIR}/examples/expect_exit.cmake)
   set_tests_properties(deckland_campaign_json_replay deckland_campaign_json_replay_second_order_heave
-    deckland_campaign_json_replay_pad_oracle PROPERTIES LABELS "example")
+    deckland_campaign_json_replay_pad_oracle deckland_campaign_json_stdout_is_json
+    deckland_campaign_wind_and_wind_max_exit_2 deckland_campaign_wind_max_list_exits_2
+    deckland_campaign_unwritable_json_exits_2 PROPERTIES LABELS "example")
 endif()
 if(TARGET deckland-deck-prediction)
   add_test(NAME deckland_deck_prediction_sway COMMAND deckland-deck-prediction --sway --seeds 1 --minutes 2)
