@@ -94,6 +94,37 @@ TEST(World, ThePapersRunLandsInAtLeast19Of20Seeds) {
   EXPECT_EQ(unsafe, 0);
 }
 
+TEST(World, TheFaultsGustsBlowWhileTheLandingHappens) {
+  // GIVEN the faults' strong gusts and no other wind, seeds 1-200
+  int first_by_40 = 0, gusts_by_60 = 0;
+  for (std::uint64_t seed = 1; seed <= 200; ++seed) {
+    Scenario sc;
+    sc.seed = seed;
+    sc.faults.strong_gusts = true;
+    LandingController<double> controller(reference_pad<double>(), host_params(sc, LandingParams<double>{}));
+    const World<LandingController<double>> world(sc, controller);
+    ASSERT_EQ(world.wind().gust_count(), 3u);
+    // WHEN the wind is followed over the first minute (a copy of the world's model, 0.1 s steps)
+    WindModel w = world.wind();
+    double first = -1.0;
+    int gusts = 0;
+    bool blowing = false;
+    for (double t = 0.1; t <= 60.0 + 1e-9; t += 0.1) {
+      const double speed = w.step(0.1).norm();
+      if (speed > 0.5 && first < 0.0) first = t;
+      if (speed > 0.5 && !blowing) ++gusts;
+      blowing = speed > 0.5;
+    }
+    // THEN the first gust blows 5-40 s in (the median landing takes 37-50 s), and often a second by 60 s
+    EXPECT_GE(first, 5.0) << seed;
+    EXPECT_LE(first, 41.0) << seed;
+    if (first >= 0.0 && first <= 41.0) ++first_by_40;
+    if (gusts >= 2) ++gusts_by_60;
+  }
+  EXPECT_EQ(first_by_40, 200);
+  EXPECT_GT(gusts_by_60, 40);
+}
+
 TEST(World, MotorsOffMeansFreeFall) {
   // GIVEN a controller that cuts the motors at once (a host sending motors_off), 20 m above the sea
   struct Cut {

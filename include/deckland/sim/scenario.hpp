@@ -75,7 +75,10 @@ struct Faults {
   bool range_dropout_bursts = false; ///< bursts of missing ultrasonic readings
   bool random_latency = false;       ///< camera latency drawn in [0, 0.2] s per frame
   bool gnss_jump = false;            ///< the vessel fix jumps 5 m once
-  bool strong_gusts = false;         ///< discrete gusts up to 10 m/s
+  /// three discrete gusts of 4-10 m/s for 2-6 s: the first 5-40 s into the flight, each next 10-40 s
+  /// after the one before ends (until 2026-12-25 they started 20 s to duration - 20 s in, after most
+  /// landings had ended)
+  bool strong_gusts = false;
   [[nodiscard]] bool any() const noexcept {
     return vision_dropouts || false_detections || pose_flips || range_spike_bursts || range_dropout_bursts ||
            random_latency || gnss_jump || strong_gusts;

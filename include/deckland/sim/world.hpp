@@ -268,6 +268,8 @@ class World {
   [[nodiscard]] const VesselMotion& vessel() const noexcept { return vessel_; }
   [[nodiscard]] const VesselState& vessel_state() const noexcept { return vessel_state_; }
   [[nodiscard]] const Quadrotor& quad() const noexcept { return quad_; }
+  /// The wind, with the faults' discrete gusts scheduled (at construction).
+  [[nodiscard]] const WindModel& wind() const noexcept { return wind_; }
   [[nodiscard]] const Scenario& scenario() const noexcept { return sc_; }
   [[nodiscard]] const CameraSource& camera_source() const noexcept { return camera_; }
 
@@ -303,13 +305,17 @@ class World {
   void schedule_faults() noexcept {
     const Faults& f = sc_.faults;
     if (f.strong_gusts) {
+      // three gusts while the landing happens: the first 5-40 s in, each next 10-40 s after the one
+      // before ends (the same four draws per gust as before, so the other faults' schedules stay)
+      double prev_end = 0.0;
       for (int i = 0; i < 3; ++i) {
-        const double start = rng_faults_.uniform(20.0, std::max(30.0, sc_.duration_s - 20.0));
+        const double start = prev_end + (i == 0 ? rng_faults_.uniform(5.0, 40.0) : rng_faults_.uniform(10.0, 40.0));
         const double dir = rng_faults_.uniform(-kPi<double>, kPi<double>);
         const double peak = rng_faults_.uniform(4.0, 10.0);
         const double dur = rng_faults_.uniform(2.0, 6.0);
         static_cast<void>(
             wind_.inject_gust(start, dur, Vec3<double>(peak * std::cos(dir), peak * std::sin(dir), 0.0), 0.5 * dur * 0.5));
+        prev_end = start + dur;
       }
     }
     if (f.gnss_jump) {
