@@ -533,12 +533,14 @@ class LandingController {
     return check_stamp_age(t_exposure, t_now, p_.max_image_age_s, 0.1);
   }
 
+  // frames in a row, saturated at kMaxFrameCount (no signed overflow over a long flight)
+  static constexpr int kMaxFrameCount = 1000000000;
   void count_frame(bool good) noexcept {
     if (good) {
-      ++frames_seen_;
+      if (frames_seen_ < kMaxFrameCount) ++frames_seen_;
       frames_missed_ = 0;
     } else {
-      ++frames_missed_;
+      if (frames_missed_ < kMaxFrameCount) ++frames_missed_;
       frames_seen_ = 0;
       frames_centred_ = 0;
     }
@@ -966,7 +968,7 @@ class LandingController {
     // centred frames are counted per step on fresh vision (a frame-rate proxy at 20-50 Hz steps)
     if (frames_seen_ > 0 && e <= p_.fsm.centred_radius_m) {
       if (t_last_vision_ != t_centred_frame_) {
-        ++frames_centred_;
+        if (frames_centred_ < kMaxFrameCount) ++frames_centred_;
         t_centred_frame_ = t_last_vision_;
       }
     } else if (!(e <= p_.fsm.centred_radius_m)) {

@@ -848,6 +848,27 @@ TEST(Contract, PadInWorldNonFinite) {
   EXPECT_EQ(out.t_exposure, 42.0);  // untouched
 }
 
+TEST(Contract, PadInWorldNonUnitAttitude) {
+  // A review's case: a zero attitude quaternion (a caller that bypasses VehicleHistory) gave a zero
+  // rotation and Ok with e = 0. An attitude whose norm is off 1 by more than 1e-2 is InvalidRotation.
+  const Transform3<double> cTp = camera_T_platform_down(2.0);
+  const Transform3<double> bTc = make_transform<double>(body_R_camera_down<double>(), Vec3<double>(0, 0, 0.05));
+  const Mat6<double> cov = Mat6<double>::Identity() * 1e-4;
+  PadInWorld<double> out;
+  out.t_exposure = 42.0;
+  for (const double scale : {0.0, 0.5, 1.02}) {
+    VehicleState<double> vs;
+    vs.world_q_body.coeffs() *= scale;
+    EXPECT_EQ(pad_in_world<double>(cTp, cov, bTc, vs, out), Status::InvalidRotation) << scale;
+  }
+  EXPECT_EQ(out.t_exposure, 42.0);  // untouched
+  VehicleState<double> vs;
+  vs.world_q_body.coeffs() *= 1.005;  // within the tolerance: normalised
+  EXPECT_EQ(pad_in_world<double>(cTp, cov, bTc, vs, out), Status::Ok);
+  EXPECT_TRUE(out.e_world_m.allFinite());
+  EXPECT_GT(out.e_world_m.norm(), 1.5);
+}
+
 TEST(Contract, PadInWorldNonRotation) {
   Transform3<double> cTp = camera_T_platform_down(2.0);
   cTp.linear() *= 1.1;

@@ -33,7 +33,9 @@ struct PadInWorld {
 /// The paper's Fig. 3: world_T_platform = world_T_body(t_exp) * body_T_camera
 /// * camera_T_platform. `cov_camera` is the fusion covariance ([dt, dtheta]
 /// in the camera frame); its translation block, rotated into NED, is the
-/// covariance of e. Returns NonFinite or InvalidRotation on bad input, else Ok.
+/// covariance of e. Returns NonFinite or InvalidRotation (a pose or extrinsic that is not a rotation,
+/// an attitude quaternion whose norm is off 1 by more than 1e-2, as VehicleHistory checks) on bad
+/// input, else Ok.
 template <typename Scalar>
 [[nodiscard]] inline Status pad_in_world(const Transform3<Scalar>& camera_T_platform, const Mat6<Scalar>& cov_camera,
                                          const Transform3<Scalar>& body_T_camera,
@@ -43,7 +45,8 @@ template <typename Scalar>
     return Status::NonFinite;
   }
   if (!is_rotation<Scalar>(camera_T_platform.linear(), Scalar(1e-3)) ||
-      !is_rotation<Scalar>(body_T_camera.linear(), Scalar(1e-3))) {
+      !is_rotation<Scalar>(body_T_camera.linear(), Scalar(1e-3)) ||
+      !(std::abs(at_exposure.world_q_body.norm() - Scalar(1)) <= Scalar(1e-2))) {
     return Status::InvalidRotation;
   }
   const Mat3<Scalar> world_R_body = at_exposure.world_q_body.normalized().toRotationMatrix();
