@@ -1,4 +1,4 @@
-// examples/cli.hpp — command-line number parsing, and closing a written file, shared by the example programs.
+// examples/cli.hpp — command-line number parsing, closing a written file and running the plotting scripts, shared by the example programs.
 //
 // Each parser takes the whole string (trailing characters, an empty string,
 // overflow or a non-finite value are refused) and writes `out` only on success.
@@ -9,9 +9,29 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <string>
+#include <system_error>
 
 namespace deckland::examples {
+
+/// `s` quoted for a POSIX shell: in single quotes, each ' written as '\''.
+inline std::string shell_quote(const std::string& s) {
+  std::string q = "'";
+  for (const char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+/// The command that runs one of the plotting scripts installed beside the program (the directory of
+/// /proc/self/exe, so a program found on PATH finds them too; else argv[0]'s) with /usr/bin/python3.
+inline std::string plot_command(const char* argv0, const std::string& script, const std::string& in,
+                                const std::string& out) {
+  std::error_code ec;
+  std::filesystem::path dir = std::filesystem::read_symlink("/proc/self/exe", ec).parent_path();
+  if (ec || dir.empty()) dir = std::filesystem::path(argv0).parent_path();
+  if (dir.empty()) dir = ".";
+  return "/usr/bin/python3 " + shell_quote((dir / script).string()) + " " + shell_quote(in) + " " + shell_quote(out);
+}
 
 /// Closes a file the program wrote: false when a write failed (a full disk, /dev/full) or the close did.
 inline bool close_output(std::FILE* f) {

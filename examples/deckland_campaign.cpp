@@ -430,10 +430,7 @@ int main(int argc, char** argv) {
     }
   }
   if (!plot_path.empty()) {
-    std::string script = std::string(argv[0]);
-    const std::size_t slash = script.find_last_of('/');
-    script = (slash == std::string::npos ? std::string(".") : script.substr(0, slash)) + "/plot_campaign.py";
-    const std::string cmd = "/usr/bin/python3 '" + script + "' '" + json_file + "' '" + plot_path + "'";
+    const std::string cmd = examples::plot_command(argv[0], "plot_campaign.py", json_file, plot_path);
     if (std::system(cmd.c_str()) != 0) {
       std::fprintf(stderr, "deckland-campaign: plotting failed (%s)\n", cmd.c_str());
       return 1;
