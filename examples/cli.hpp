@@ -33,6 +33,12 @@ inline std::string plot_command(const char* argv0, const std::string& script, co
   return "/usr/bin/python3 " + shell_quote((dir / script).string()) + " " + shell_quote(in) + " " + shell_quote(out);
 }
 
+/// The file a plot goes to: `path` itself, or `path` + ".png" when it has no extension (the format
+/// matplotlib then writes, without renaming the file it says it wrote).
+inline std::string plot_file(const std::string& path) {
+  return std::filesystem::path(path).extension().empty() ? path + ".png" : path;
+}
+
 /// Closes a file the program wrote: false when a write failed (a full disk, /dev/full) or the close did.
 inline bool close_output(std::FILE* f) {
   const bool write_failed = std::ferror(f) != 0;

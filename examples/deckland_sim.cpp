@@ -230,7 +230,7 @@ int main(int argc, char** argv) {
     } else if (flag == "--csv") {
       csv_path = val;
     } else if (flag == "--plot") {
-      plot_path = val;
+      plot_path = examples::plot_file(val);
     } else {
       fail("unknown flag '" + flag + "' (see --help)");
     }

@@ -4,6 +4,7 @@
 
 #include "deckland/core/assert.hpp"
 #include "deckland/core/frames.hpp"
+#include "deckland/core/magnitude.hpp"
 #include "deckland/core/ring_buffer.hpp"
 #include "deckland/core/so3.hpp"
 #include "deckland/core/span.hpp"

@@ -34,6 +34,7 @@
 #include "deckland/control/slanted_descent.hpp"
 #include "deckland/core/covariance.hpp"
 #include "deckland/core/frames.hpp"
+#include "deckland/core/magnitude.hpp"
 #include "deckland/core/ring_buffer.hpp"
 #include "deckland/core/span.hpp"
 #include "deckland/core/status.hpp"
@@ -346,14 +347,14 @@ class LandingController {
 
   /// The vessel's GNSS position (NED, m; metres of error) for the rendezvous.
   /// Returns TimeNonFinite, NonFinite, InvalidArgument (a component of
-  /// kMaxVehiclePositionM or more), TimeInFuture (stamped more than
+  /// kMaxCoordinateM or more), TimeInFuture (stamped more than
   /// kMaxFutureStampS after clock()), TimeOutOfOrder, TimeRepeated — the fix
   /// ignored — or Ok.
   [[nodiscard]] Status push_vessel_fix(TimeS t, const Vec3<Scalar>& p_ned) noexcept {
     if (config_status_ != Status::Ok) return config_status_;
     if (!std::isfinite(t)) return Status::TimeNonFinite;
     if (!p_ned.allFinite()) return Status::NonFinite;
-    if (!(p_ned.cwiseAbs().maxCoeff() < Scalar(kMaxVehiclePositionM))) return Status::InvalidArgument;
+    if (!components_below(p_ned, kMaxCoordinateM)) return Status::InvalidArgument;
     if (in_future(t)) return Status::TimeInFuture;
     if (have_vessel_fix_) {
       const Status o = check_stamp_order(t, t_vessel_fix_);
@@ -578,14 +579,15 @@ class LandingController {
     const std::uint32_t retracted_before = pad_.retractions();
     const TimeS t_fused_before = pad_.last_update_s();
     const Status track_status = pad_.update(m);
-    if (pad_.retractions() != retracted_before) take_back_sway(t_fused_before);
+    const bool retracted = pad_.retractions() != retracted_before;
+    if (retracted) take_back_sway(t_fused_before);
     Status ts = track_status;
     if (ts == Status::GateRejected && !p_.gate_pad_measurements) ts = Status::Ok;
     if (!accepted(ts)) {
       count_frame(false);
       return ts;
     }
-    feed_feedforward_track(m, track_status, pad_.retractions() != retracted_before);
+    feed_feedforward_track(m, track_status, retracted);
     meas_ = m;
     meas_vehicle_ = at;
     tel_.last_pad_measurement_m = m.p_pad_world_m;

@@ -48,6 +48,17 @@ TEST(So3, IsRotationRejectsReflectionsScalingAndNaN) {
   EXPECT_FALSE(is_rotation<double>(nan));
 }
 
+TEST(So3, IsUnitQuaternionAcceptsOnlyNormsNearOne) {
+  EXPECT_TRUE(is_unit_quaternion(Quat<double>::Identity()));
+  EXPECT_TRUE(is_unit_quaternion(Quat<double>(1.0 + 0.9 * kUnitQuaternionNormTolerance, 0, 0, 0)));
+  EXPECT_TRUE(is_unit_quaternion(Quat<double>(1.0 - 0.9 * kUnitQuaternionNormTolerance, 0, 0, 0)));
+  EXPECT_FALSE(is_unit_quaternion(Quat<double>(1.0 + 1.1 * kUnitQuaternionNormTolerance, 0, 0, 0)));
+  EXPECT_FALSE(is_unit_quaternion(Quat<double>(0, 0, 0, 0)));  // a zero quaternion is no rotation
+  EXPECT_FALSE(is_unit_quaternion(Quat<double>(std::numeric_limits<double>::quiet_NaN(), 0, 0, 0)));
+  EXPECT_FALSE(is_unit_quaternion(Quat<double>(std::numeric_limits<double>::infinity(), 0, 0, 0)));
+  EXPECT_TRUE(is_unit_quaternion(Quat<float>(0.5f, 0.5f, 0.5f, 0.5f)));
+}
+
 TEST(So3, ProjectToRotationIsTheChordalMeanOfTwoRotations) {
   // the chordal mean of rotations by +a and -a about one axis is the identity
   const Mat3<double> A = so3_exp<double>(Vec3<double>(0, 0, 0.4));

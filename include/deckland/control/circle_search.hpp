@@ -26,6 +26,7 @@
 #include <cmath>
 
 #include "deckland/core/frames.hpp"
+#include "deckland/core/magnitude.hpp"
 #include "deckland/core/status.hpp"
 #include "deckland/core/time.hpp"
 #include "deckland/core/types.hpp"
@@ -81,9 +82,6 @@ struct CircleSearchOutput {
   Status status = Status::Ok;
 };
 
-/// m: no search centre or vehicle coordinate reaches this (a local NED frame spans far less).
-inline constexpr double kMaxSearchCoordinateM = 1e7;
-
 template <typename Scalar_ = double>
 class CircleSearch {
  public:
@@ -104,15 +102,14 @@ class CircleSearch {
 
   /// Starts a search about `centre_xy` (the last known pad position if the pad was lost while
   /// landing) from the vehicle at `vehicle_xy` (NED, m): the first setpoint is the vehicle's position.
-  /// InvalidParams / TimeNonFinite / NonFinite / InvalidArgument (a coordinate of kMaxSearchCoordinateM
+  /// InvalidParams / TimeNonFinite / NonFinite / InvalidArgument (a coordinate of kMaxCoordinateM
   /// or more, where the radius could overflow to a non-finite setpoint) leave the search inactive.
   [[nodiscard]] Status start(TimeS t, const Vec2<Scalar>& centre_xy, const Vec2<Scalar>& vehicle_xy) noexcept {
     active_ = false;
     if (!params_ok_) return Status::InvalidParams;
     if (!std::isfinite(t)) return Status::TimeNonFinite;
     if (!centre_xy.allFinite() || !vehicle_xy.allFinite()) return Status::NonFinite;
-    if (!(centre_xy.cwiseAbs().maxCoeff() < Scalar(kMaxSearchCoordinateM)) ||
-        !(vehicle_xy.cwiseAbs().maxCoeff() < Scalar(kMaxSearchCoordinateM)))
+    if (!components_below(centre_xy, kMaxCoordinateM) || !components_below(vehicle_xy, kMaxCoordinateM))
       return Status::InvalidArgument;
     centre_ = centre_xy;
     const Vec2<Scalar> rel = vehicle_xy - centre_xy;

@@ -75,6 +75,16 @@ template <typename Scalar>
   return ortho <= tol && std::abs(R.determinant() - Scalar(1)) <= tol;
 }
 
+/// Norm tolerance of is_unit_quaternion: a host's attitude quaternion off 1 by more is refused.
+inline constexpr double kUnitQuaternionNormTolerance = 1e-2;
+
+/// True when q's norm is within kUnitQuaternionNormTolerance of 1 (so it normalises to the rotation
+/// the host meant; a zero or garbage quaternion does not); false for a non-finite q.
+template <typename Scalar>
+[[nodiscard]] inline bool is_unit_quaternion(const Quat<Scalar>& q) noexcept {
+  return std::abs(q.norm() - Scalar(1)) <= Scalar(kUnitQuaternionNormTolerance);
+}
+
 /// Nearest rotation (Frobenius) to an arbitrary 3x3 matrix, via SVD with the
 /// determinant fixed to +1. Used to project averaged rotation matrices back
 /// onto SO(3) (the chordal L2 mean).

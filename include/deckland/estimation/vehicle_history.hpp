@@ -13,7 +13,9 @@
 #include <cstddef>
 #include <limits>
 
+#include "deckland/core/magnitude.hpp"
 #include "deckland/core/ring_buffer.hpp"
+#include "deckland/core/so3.hpp"
 #include "deckland/core/status.hpp"
 #include "deckland/core/time.hpp"
 #include "deckland/core/types.hpp"
@@ -32,16 +34,11 @@ struct VehicleState {
   Vec3<Scalar> a_world_mps2 = Vec3<Scalar>::Constant(std::numeric_limits<Scalar>::quiet_NaN());
 };
 
-/// m: no position component of a vehicle state reaches this (a local NED frame spans far less).
-inline constexpr double kMaxVehiclePositionM = 1e7;
-/// m/s: nor a velocity component this.
-inline constexpr double kMaxVehicleSpeedMps = 1e3;
-
 /// Checks a state from the host: finite fields, magnitudes a vehicle can have
-/// (|position| components under kMaxVehiclePositionM, |velocity| under
-/// kMaxVehicleSpeedMps: beyond them, interpolating or extrapolating two states
-/// could overflow to a non-finite setpoint) and a unit quaternion (norm within
-/// 1e-2 of 1, then normalised); an acceleration with any non-finite component
+/// (|position| components under kMaxCoordinateM, |velocity| under
+/// kMaxSpeedMps, core/magnitude.hpp: beyond them, interpolating or
+/// extrapolating two states could overflow to a non-finite setpoint) and a
+/// unit quaternion (is_unit_quaternion, core/so3.hpp; then normalised); an acceleration with any non-finite component
 /// becomes unknown (all NaN). Returns NonFinite, TimeNonFinite,
 /// InvalidArgument, InvalidRotation or Ok.
 template <typename Scalar>
@@ -50,13 +47,11 @@ template <typename Scalar>
   if (!s.p_world_m.allFinite() || !s.v_world_mps.allFinite() || !s.world_q_body.coeffs().allFinite()) {
     return Status::NonFinite;
   }
-  if (!(s.p_world_m.cwiseAbs().maxCoeff() < Scalar(kMaxVehiclePositionM)) ||
-      !(s.v_world_mps.cwiseAbs().maxCoeff() < Scalar(kMaxVehicleSpeedMps))) {
+  if (!components_below(s.p_world_m, kMaxCoordinateM) || !components_below(s.v_world_mps, kMaxSpeedMps)) {
     return Status::InvalidArgument;
   }
-  const Scalar n = s.world_q_body.norm();
-  if (!(std::abs(n - Scalar(1)) <= Scalar(1e-2))) return Status::InvalidRotation;
-  s.world_q_body.coeffs() /= n;
+  if (!is_unit_quaternion(s.world_q_body)) return Status::InvalidRotation;
+  s.world_q_body.normalize();
   if (!s.a_world_mps2.allFinite()) s.a_world_mps2.setConstant(std::numeric_limits<Scalar>::quiet_NaN());
   return Status::Ok;
 }
@@ -73,7 +68,7 @@ class VehicleHistory {
   explicit VehicleHistory(double max_extrapolation_s = 0.1) noexcept : max_extrapolation_s_(max_extrapolation_s) {}
 
   /// Appends a state. Rejected (history unchanged): TimeNonFinite, NonFinite,
-  /// InvalidArgument (a magnitude beyond kMaxVehiclePositionM or kMaxVehicleSpeedMps), InvalidRotation,
+  /// InvalidArgument (a magnitude beyond kMaxCoordinateM or kMaxSpeedMps), InvalidRotation,
   /// TimeOutOfOrder, TimeRepeated.
   [[nodiscard]] Status push(State s) noexcept {
     const Status v = sanitize(s);

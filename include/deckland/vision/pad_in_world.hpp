@@ -12,6 +12,7 @@
 #include <cmath>
 
 #include "deckland/core/frames.hpp"
+#include "deckland/core/so3.hpp"
 #include "deckland/core/status.hpp"
 #include "deckland/core/time.hpp"
 #include "deckland/core/types.hpp"
@@ -34,7 +35,7 @@ struct PadInWorld {
 /// * camera_T_platform. `cov_camera` is the fusion covariance ([dt, dtheta]
 /// in the camera frame); its translation block, rotated into NED, is the
 /// covariance of e. Returns NonFinite or InvalidRotation (a pose or extrinsic that is not a rotation,
-/// an attitude quaternion whose norm is off 1 by more than 1e-2, as VehicleHistory checks) on bad
+/// an attitude quaternion that is not is_unit_quaternion, as VehicleHistory checks) on bad
 /// input, else Ok.
 template <typename Scalar>
 [[nodiscard]] inline Status pad_in_world(const Transform3<Scalar>& camera_T_platform, const Mat6<Scalar>& cov_camera,
@@ -46,7 +47,7 @@ template <typename Scalar>
   }
   if (!is_rotation<Scalar>(camera_T_platform.linear(), Scalar(1e-3)) ||
       !is_rotation<Scalar>(body_T_camera.linear(), Scalar(1e-3)) ||
-      !(std::abs(at_exposure.world_q_body.norm() - Scalar(1)) <= Scalar(1e-2))) {
+      !is_unit_quaternion(at_exposure.world_q_body)) {
     return Status::InvalidRotation;
   }
   const Mat3<Scalar> world_R_body = at_exposure.world_q_body.normalized().toRotationMatrix();
