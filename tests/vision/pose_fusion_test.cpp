@@ -49,6 +49,19 @@ TEST(PoseFusion, EveryMethodRecoversThePadFromExactCorners) {
   }
 }
 
+TEST(PoseFusion, Eq1CarriesATagsPoseToThePadCentre) {
+  // GIVEN the pad seen from 2.5 m, and an off-centre, turned tag of the reference pad
+  const PadLayout<double> pad = reference_pad();
+  const Transform3<double> camera_T_platform = looking_down_from(2.5);
+  ASSERT_GT(pad.size(), 3u);
+  const auto& spec = pad[3];
+  ASSERT_GT(spec.platform_T_tag.translation().norm(), 0.1);
+  // WHEN the tag's own pose in the camera, camera_T_platform * platform_T_tag, goes through Eq. 1
+  const Transform3<double> back = pad_pose_from_tag_eq1(camera_T_platform * spec.platform_T_tag, spec.platform_T_tag);
+  // THEN it is the pad's pose again
+  EXPECT_TRUE(matrices_near(back.matrix(), camera_T_platform.matrix(), 1e-12));
+}
+
 TEST(PoseFusion, PaperLinearIsTheAreaWeightedMeanOfTheFourByFourMatrices) {
   // Eqs. 1-3 by hand on two tags
   const Fusion fusion(reference_pad(), PinholeCamera<double>{});

@@ -58,7 +58,9 @@ struct CircleSearchParams {
 };
 
 /// Eqs. 12-13: the paper's point on a circle of radius R about `centre_xy` after `tau_s` = t - t0 at
-/// speed v_s (NED, angle from north toward east).
+/// speed v_s (NED, angle from north toward east). CircleSearch does not call it (it integrates the
+/// angle to ramp the radius between circles); on a circle's constant-radius part its setpoint is this
+/// point, which the test CircleSearch.ConstantRadiusPartIsEqs12And13 holds it to.
 template <typename Scalar>
 [[nodiscard]] inline Vec2<Scalar> circle_point_eq12_13(const Vec2<Scalar>& centre_xy, Scalar radius_m,
                                                       Scalar speed_mps, Scalar tau_s) noexcept {

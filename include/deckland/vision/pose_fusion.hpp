@@ -67,6 +67,14 @@
 
 namespace deckland {
 
+/// Eq. 1: the pad's pose seen through one tag, camera_T_platform = camera_T_tag * tag_T_platform, where
+/// tag_T_platform is the inverse of the layout's platform_T_tag (the tag's place on the pad).
+template <typename Scalar>
+[[nodiscard]] inline Transform3<Scalar> pad_pose_from_tag_eq1(const Transform3<Scalar>& camera_T_tag,
+                                                              const Transform3<Scalar>& platform_T_tag) noexcept {
+  return camera_T_tag * inverse<Scalar>(platform_T_tag);
+}
+
 enum class FusionMethod : std::uint8_t { PaperLinear, Robust, Joint };
 
 [[nodiscard]] constexpr const char* to_string(FusionMethod m) noexcept {
@@ -384,9 +392,8 @@ class PoseFusion {
     tw.planar = solve_planar_pose<Scalar>(o.corners_px, spec.size_m, camera_, pp);
     if (tw.planar.status != Status::Ok) return tw.planar.status;
     if (!(tw.planar.solutions[0].rms_px <= params_.max_tag_rms_px)) return Status::DegenerateGeometry;
-    const Transform3<Scalar> tag_T_platform = inverse<Scalar>(spec.platform_T_tag);
     for (std::size_t s = 0; s < 2; ++s) {
-      tw.cand[s].camera_T_platform = tw.planar.solutions[s].camera_T_tag * tag_T_platform;
+      tw.cand[s].camera_T_platform = pad_pose_from_tag_eq1(tw.planar.solutions[s].camera_T_tag, spec.platform_T_tag);
       tw.cand[s].q = Quat<Scalar>(tw.cand[s].camera_T_platform.linear());
     }
     return Status::Ok;
@@ -401,7 +408,7 @@ class PoseFusion {
     return (ta - tb).squaredNorm() < d * d;
   }
 
-  // Eqs. 1-3: camera_T_platform_i = camera_T_tag_i * tag_T_platform_i, averaged as 4x4 with area weights.
+  // Eqs. 1-3: camera_T_platform_i (Eq. 1, pad_pose_from_tag_eq1, solve_candidates) averaged as 4x4 with area weights.
   void fuse_paper_linear(Result& res, Work& w) const noexcept {
     Mat4<Scalar> sum = Mat4<Scalar>::Zero();
     Scalar wsum = Scalar(0);
@@ -720,9 +727,10 @@ class PoseFusion {
     pp.refine = false;
     const PlanarPoseResult<Scalar> planar = solve_planar_pose<Scalar>(w.obs[big].corners_px, spec.size_m, camera_, pp);
     if (planar.status != Status::Ok) return false;
-    const Transform3<Scalar> tag_T_platform = inverse<Scalar>(spec.platform_T_tag);
     for (const auto& sol : planar.solutions) {
-      if (joint_from_seed(res, w, X, u, n, sol.camera_T_tag * tag_T_platform, JointSeed::LargestTag)) return true;
+      if (joint_from_seed(res, w, X, u, n, pad_pose_from_tag_eq1(sol.camera_T_tag, spec.platform_T_tag),
+                          JointSeed::LargestTag))
+        return true;
     }
     return false;
   }
