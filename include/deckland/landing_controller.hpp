@@ -156,17 +156,6 @@ class LandingController {
   /// real input over the last step (a state pushed just before step(), a
   /// 250 Hz state stream between 50 Hz steps) and far less than any harm.
   static constexpr double kMaxFutureStampS = 0.5;
-  /// s: a coasting pad position moves from the track's extrapolation to the sway prediction over this long.
-  static constexpr double kSwayBlendS = 0.4;
-  /// s: a coasting pad lets the track's last velocity about its mean drift decay over this time constant.
-  static constexpr double kCoastDecayS = 0.4;
-  /// A predicted sway is held within this many of the sway's own sds (plus 5 cm) of its mean.
-  static constexpr double kSwayMaxSd = 3.0;
-  /// m and s: a track update more than kSwayGateM from the sway models' prediction, at most
-  /// kSwayGateMaxGapS after the previous update, is not fed to them (at most kSwayMaxSkips in a row).
-  static constexpr double kSwayGateM = 0.3;
-  static constexpr double kSwayGateMaxGapS = 0.3;
-  static constexpr int kSwayMaxSkips = 3;
 
   LandingController(const Layout& layout, const Params& params = Params()) noexcept
       : p_(params),
@@ -728,13 +717,13 @@ class LandingController {
     sway_.mean_ok = sway_.mean.allFinite();
     if (!sway_.mean_ok) return;
     // a track update that jumps from the models' own short prediction (a false detection the track took:
-    // no sea moves a pad 0.3 m in a frame or two) is kept out of their history, up to kSwayMaxSkips in a row
-    const bool consecutive = !std::isnan(sway_.t_fed) && t_update - sway_.t_fed <= kSwayGateMaxGapS;
+    // no sea moves a pad 0.3 m in a frame or two) is kept out of their history, up to Params::sway_max_skips in a row
+    const bool consecutive = !std::isnan(sway_.t_fed) && t_update - sway_.t_fed <= p_.sway_gate_max_gap_s;
     bool jump = false;
-    for (int a = 0; a < 2 && consecutive && sway_.skips < kSwayMaxSkips; ++a) {
+    for (int a = 0; a < 2 && consecutive && sway_.skips < p_.sway_max_skips; ++a) {
       Scalar q, vq;
       if (sway_.axis[a].healthy() && sway_.axis[a].predict(t_update, q, vq) == Status::Ok &&
-          !(std::abs(p(a) - sway_.mean(a) - q) <= Scalar(kSwayGateM)))
+          !(std::abs(p(a) - sway_.mean(a) - q) <= p_.sway_gate_m))
         jump = true;
     }
     sway_.t_fed = t_update;
@@ -763,7 +752,7 @@ class LandingController {
       if (sway_.axis[a].predict(t, q, vq) != Status::Ok || !std::isfinite(q) || !std::isfinite(vq)) return false;
       // no sway larger than the model has seen: a false detection the track accepted leaves a spike in
       // its history that the AR iteration can ring into metres (the faults campaign's seed 1031)
-      const Scalar bound = Scalar(kSwayMaxSd) * sway_.axis[a].heave_sd_m() + Scalar(0.05);
+      const Scalar bound = p_.sway_max_sd * sway_.axis[a].heave_sd_m() + Scalar(0.05);
       const Scalar dev = q - sway_.axis[a].mean_m();
       if (std::abs(dev) > bound) {
         q = sway_.axis[a].mean_m() + std::copysign(bound, dev);
@@ -889,23 +878,23 @@ class LandingController {
       Vec2<Scalar> sway_xy = Vec2<Scalar>::Zero(), sway_v = Vec2<Scalar>::Zero();
       Scalar w_sway = Scalar(0);  // the weight of the sway prediction in the coast (0: sway_xy, sway_v unused)
       // The coast past max_pad_extrapolation_s: the mean velocity, plus the track's last velocity about
-      // it decaying over kCoastDecayS, so that the velocity fed forward is continuous where the coast
+      // it decaying over Params::coast_decay_s, so that the velocity fed forward is continuous where the coast
       // starts (a step from the track's velocity to the mean drift, 0.8-1.3 m/s at sea state 4, had the
       // vehicle brake under a pad still swaying away from it: seven of eight missed pads at sea state 4).
       const Scalar s_coast = coasting ? Scalar(t_follow - t_pred) : Scalar(0);
-      const Scalar decay = coasting ? Scalar(std::exp(-s_coast / Scalar(kCoastDecayS))) : Scalar(1);
+      const Scalar decay = coasting ? Scalar(std::exp(-s_coast / p_.coast_decay_s)) : Scalar(1);
       // (a velocity the track does not know, a restart's, is not carried into the coast)
       const bool v_trusted = v_sd_ok && v_track.allFinite();
       const Vec2<Scalar> dv_coast = v_trusted ? Vec2<Scalar>(v_track - pad_v_mean_) : Vec2<Scalar>::Zero();
       const Vec2<Scalar> v_coast = pad_v_mean_ + decay * dv_coast;
       if (p_.latency_compensation) {
         pad_xy_ = pad_.position_at(t_pred);
-        if (coasting) pad_xy_ += s_coast * pad_v_mean_ + Scalar(kCoastDecayS) * (Scalar(1) - decay) * dv_coast;
+        if (coasting) pad_xy_ += s_coast * pad_v_mean_ + p_.coast_decay_s * (Scalar(1) - decay) * dv_coast;
         // past max_pad_extrapolation_s the wave model of the pad's sway takes over the coast (blended in over
-        // kSwayBlendS): at sea state 4 its 1-s prediction is 0.16 m off, the track's coast 0.24 m, at 2 s 0.23 m
+        // Params::sway_blend_s): at sea state 4 its 1-s prediction is 0.16 m off, the track's coast 0.24 m, at 2 s 0.23 m
         // against 0.53 m (deckland-deck-prediction --sway)
         if (coasting && predict_sway(t_follow, sway_xy, sway_v)) {
-          w_sway = std::clamp(Scalar(t - t_pred) / Scalar(kSwayBlendS), Scalar(0), Scalar(1));
+          w_sway = std::clamp(Scalar(t - t_pred) / p_.sway_blend_s, Scalar(0), Scalar(1));
           tel_.sway_coasting = true;
           pad_xy_ += w_sway * (sway_xy - pad_xy_);
         }

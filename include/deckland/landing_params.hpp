@@ -129,6 +129,20 @@ struct LandingParams {
   /// are healthy, instead of on the mean velocity alone: the pad sways and surges by decimetres within
   /// a second in sea state 3-4, and a vehicle held over its mean position meets the deck off the pad.
   bool sway_prediction = true;
+  /// s: a coasting pad position moves from the track's extrapolation to the sway prediction over this long.
+  Scalar sway_blend_s = Scalar(0.4);
+  /// s: a coasting pad lets the track's last velocity about its mean drift decay over this time
+  /// constant, so that the velocity fed forward has no step where the coast starts (test
+  /// WhereTheCoastStartsTheVelocityFedForwardHasNoStep).
+  Scalar coast_decay_s = Scalar(0.4);
+  /// A predicted sway is held within this many of the sway's own sds (plus 5 cm) of its mean.
+  Scalar sway_max_sd = Scalar(3.0);
+  /// m and s: a track update more than sway_gate_m from the sway models' own prediction of it, at
+  /// most sway_gate_max_gap_s after the previous update, is kept out of their history (no sea moves
+  /// a pad 0.3 m in a frame or two), at most sway_max_skips in a row. sway_gate_m infinite: off.
+  Scalar sway_gate_m = Scalar(0.3);
+  TimeS sway_gate_max_gap_s = 0.3;
+  int sway_max_skips = 3;
   bool gate_pad_measurements = true;  ///< reject pad positions inconsistent with the track (false detections)
   bool use_vehicle_acceleration = true;  ///< feed the autopilot's vertical acceleration to the heave filter
   /// Move the search circles with the vessel's GNSS fix (a drifting vessel
@@ -551,6 +565,12 @@ struct LandingParams {
     if (!(std::isfinite(vehicle_position_sd_m) && vehicle_position_sd_m >= Scalar(0)))
       return {"", "vehicle_position_sd_m"};
     if (!pos(max_pad_extrapolation_s)) return {"", "max_pad_extrapolation_s"};
+    if (!pos(sway_blend_s)) return {"", "sway_blend_s"};
+    if (!pos(coast_decay_s)) return {"", "coast_decay_s"};
+    if (!pos(sway_max_sd)) return {"", "sway_max_sd"};
+    if (!(sway_gate_m > Scalar(0))) return {"", "sway_gate_m"};  // NaN too; Infinity = off
+    if (!(std::isfinite(sway_gate_max_gap_s) && sway_gate_max_gap_s >= 0.0)) return {"", "sway_gate_max_gap_s"};
+    if (sway_max_skips < 0 || sway_max_skips > 1000) return {"", "sway_max_skips"};
     if (!(std::isfinite(max_pad_follow_s) && max_pad_follow_s >= max_pad_extrapolation_s && max_pad_follow_s <= 60))
       return {"", "max_pad_follow_s"};
     if (!pos(pad_mean_velocity_tau_s)) return {"", "pad_mean_velocity_tau_s"};

@@ -1109,8 +1109,8 @@ TEST(LandingControllerScenario, WhereTheCoastStartsTheVelocityFedForwardHasNoSte
   // THEN through the track's extrapolation and into the coast (max_pad_extrapolation_s on), the velocity
   // fed forward changes between 20-ms ticks by less than 0.05 m/s: the pad's own sway changes it by up to
   // 0.74 m/s^2 x 0.02 s = 0.015 m/s, the coast's decay of the track's velocity about the mean drift by
-  // dv (1 - exp(-0.02 s / kCoastDecayS)) on its first tick, 0.62 x 0.049 = 0.03 m/s measured here (a
-  // kCoastDecayS under ~0.25 s would fail this); before 2026-12-22 the coast stepped by all of dv,
+  // dv (1 - exp(-0.02 s / coast_decay_s)) on its first tick, 0.62 x 0.049 = 0.03 m/s measured here (a
+  // coast_decay_s under ~0.25 s would fail this); before 2026-12-22 the coast stepped by all of dv,
   // 0.62 m/s. And the vehicle is still tracking
   double worst_step = 0.0, worst_step_t = 0.0;
   bool coasted = false;
