@@ -525,12 +525,15 @@ class LandingController {
 
   // frames in a row, saturated at kMaxFrameCount (no signed overflow over a long flight)
   static constexpr int kMaxFrameCount = 1000000000;
+  static void count_up(int& n) noexcept {
+    if (n < kMaxFrameCount) ++n;
+  }
   void count_frame(bool good) noexcept {
     if (good) {
-      if (frames_seen_ < kMaxFrameCount) ++frames_seen_;
+      count_up(frames_seen_);
       frames_missed_ = 0;
     } else {
-      if (frames_missed_ < kMaxFrameCount) ++frames_missed_;
+      count_up(frames_missed_);
       frames_seen_ = 0;
       frames_centred_ = 0;
     }
@@ -959,7 +962,7 @@ class LandingController {
     // centred frames are counted per step on fresh vision (a frame-rate proxy at 20-50 Hz steps)
     if (frames_seen_ > 0 && e <= p_.fsm.centred_radius_m) {
       if (t_last_vision_ != t_centred_frame_) {
-        if (frames_centred_ < kMaxFrameCount) ++frames_centred_;
+        count_up(frames_centred_);
         t_centred_frame_ = t_last_vision_;
       }
     } else if (!(e <= p_.fsm.centred_radius_m)) {
@@ -1483,9 +1486,10 @@ class LandingController {
   // parabola). After max_touchdown_wait_s it descends anyway.
   bool touchdown_window_open(TimeS t) const noexcept {
     if (t - t_hold_start_ >= p_.max_touchdown_wait_s) return true;
-    if (!p_.deck_prediction) return t - t_hold_start_ >= Scalar(1);
+    if (!p_.deck_prediction) return t - t_hold_start_ >= p_.untimed_hold_s;
+    // how long the reference takes down to 2 cm under the deck
     const Scalar duration = (h_ref_ + Scalar(0.02)) / p_.touchdown_speed_mps;
-    const Scalar tol = Scalar(0.1);
+    const Scalar tol = p_.touchdown_timing_tol_s;
     if (deck_.healthy()) {
       // the first predicted crest: the predicted deck velocity (NED down) turns from < 0 (rising) to >= 0;
       // looked for no farther than the predictor reaches (past max_horizon_s it holds its last value), so
@@ -1497,7 +1501,7 @@ class LandingController {
         Scalar vz;
         if (deck_.predict(t + a, z, vz) != Status::Ok) break;
         if (have_prev && vz_prev < Scalar(0) && vz >= Scalar(0)) {
-          return std::abs(a - duration) <= tol && std::abs(deck_vz_) <= p_.quiet_deck_speed_mps * Scalar(2);
+          return std::abs(a - duration) <= tol && std::abs(deck_vz_) <= p_.quiet_deck_speed_mps;
         }
         vz_prev = vz;
         have_prev = true;
@@ -1506,7 +1510,7 @@ class LandingController {
     }
     // local parabola: rising (v < 0) and decelerating (a > 0), crest in -v / a
     const Scalar v = deck_vz_, acc = heave_now_.a_deck_z_mps2();
-    if (!(v < Scalar(0) && acc > Scalar(0.05))) return false;
+    if (!(v < Scalar(0) && acc > p_.crest_min_decel_mps2)) return false;
     return std::abs(-v / acc - duration) <= tol;
   }
 

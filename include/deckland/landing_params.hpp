@@ -173,9 +173,18 @@ struct LandingParams {
   Scalar hold_height_m = Scalar(0.30);
   /// Relative speed of the final descent through the sensor's blind zone, m/s.
   Scalar touchdown_speed_mps = Scalar(0.2);
-  /// The touchdown is started when the predicted deck speed stays under this
-  /// for the whole final descent (a quiet moment of the heave), m/s.
-  Scalar quiet_deck_speed_mps = Scalar(0.25);
+  /// m/s: the final descent starts at a predicted crest (touchdown_timing_tol_s) only while the
+  /// deck's vertical speed now is at most this (NED, either sign); a deck moving faster is not near a
+  /// quiet moment whatever the prediction says. Used with the AR deck predictor (deck_prediction).
+  Scalar quiet_deck_speed_mps = Scalar(0.5);
+  /// s: the final descent starts when the deck's next crest (its vertical speed turning from rising
+  /// to falling) is predicted within this of the moment the descent would reach the deck.
+  Scalar touchdown_timing_tol_s = Scalar(0.1);
+  /// m/s^2: with the AR deck predictor unhealthy, the crest is the heave filter's local parabola, and
+  /// only a deck decelerating at more than this has one.
+  Scalar crest_min_decel_mps2 = Scalar(0.05);
+  /// s: without deck prediction (the paper), the hold lasts this long before the final descent.
+  Scalar untimed_hold_s = Scalar(1);
   /// Longest wait for a quiet moment before descending anyway, s.
   Scalar max_touchdown_wait_s = Scalar(8);
   /// m: outside Compensation and Landing the setpoint never puts the gear
@@ -553,6 +562,9 @@ struct LandingParams {
     if (!(final_descent_coast_min_height_m >= Scalar(0)))  // NaN fails, +inf is off
       return {"", "final_descent_coast_min_height_m"};
     if (!(std::isfinite(max_touchdown_wait_s) && max_touchdown_wait_s >= Scalar(0))) return {"", "max_touchdown_wait_s"};
+    if (!pos(touchdown_timing_tol_s)) return {"", "touchdown_timing_tol_s"};
+    if (!(std::isfinite(crest_min_decel_mps2) && crest_min_decel_mps2 >= Scalar(0))) return {"", "crest_min_decel_mps2"};
+    if (!(std::isfinite(untimed_hold_s) && untimed_hold_s >= Scalar(0))) return {"", "untimed_hold_s"};
     if (!pos(autopilot_z_p)) return {"", "autopilot_z_p"};
     if (!(std::isfinite(autopilot_xy_vel_d_acc) && autopilot_xy_vel_d_acc >= Scalar(0) &&
           autopilot_xy_vel_d_acc <= Scalar(10)))

@@ -59,6 +59,18 @@ TEST(So3, IsUnitQuaternionAcceptsOnlyNormsNearOne) {
   EXPECT_TRUE(is_unit_quaternion(Quat<float>(0.5f, 0.5f, 0.5f, 0.5f)));
 }
 
+TEST(So3, NormalizeUnitQuaternionNormalisesOnlyWhatIsUnitQuaternionAccepts) {
+  Quat<double> near(1.0 + 0.5 * kUnitQuaternionNormTolerance, 0, 0, 0);
+  ASSERT_TRUE(normalize_unit_quaternion(near));
+  EXPECT_NEAR(near.norm(), 1.0, 1e-15);
+  EXPECT_DOUBLE_EQ(near.w(), 1.0);
+  Quat<double> far(0.3, 0.4, 0, 0);  // norm 0.5
+  EXPECT_FALSE(normalize_unit_quaternion(far));
+  EXPECT_EQ(far.coeffs(), Quat<double>(0.3, 0.4, 0, 0).coeffs());  // left as it was
+  Quat<double> nan(std::numeric_limits<double>::quiet_NaN(), 0, 0, 0);
+  EXPECT_FALSE(normalize_unit_quaternion(nan));
+}
+
 TEST(So3, ProjectToRotationIsTheChordalMeanOfTwoRotations) {
   // the chordal mean of rotations by +a and -a about one axis is the identity
   const Mat3<double> A = so3_exp<double>(Vec3<double>(0, 0, 0.4));

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <limits>
 #include <vector>
 
@@ -122,6 +123,21 @@ TEST(PadLayout, AprilTagRosBundleEntriesAreConvertedToDecklandFrames) {
   const auto& T = pad.find(3)->platform_T_tag;
   EXPECT_TRUE(matrices_near(T.linear(), Mat3<double>::Identity(), 1e-12));
   EXPECT_TRUE(matrices_near(T.translation(), Vec3<double>(0, -0.2, 0), 1e-12));
+}
+
+TEST(PadLayout, KeepsEachTagsInverseForEq1) {
+  // GIVEN the reference pad and a turned, off-centre tag added to a layout of its own
+  const PadLayout<double> ref = reference_pad();
+  PadLayout<double> pad;
+  ASSERT_EQ(pad.add(20, 0.1, 0.3, -0.2, 0.01, 0.9, 0.1, -0.2, 0.3), Status::Ok);
+  // THEN tag_T_platform(i) * platform_T_tag is the identity for every tag
+  const std::array<const PadLayout<double>*, 2> layouts = {&ref, &pad};
+  for (const PadLayout<double>* l : layouts) {
+    for (std::size_t i = 0; i < l->size(); ++i) {
+      const Transform3<double> I = l->tag_T_platform(i) * (*l)[i].platform_T_tag;
+      EXPECT_TRUE(matrices_near(I.matrix(), Eigen::Matrix4d::Identity(), 1e-12)) << "tag " << (*l)[i].id;
+    }
+  }
 }
 
 }  // namespace

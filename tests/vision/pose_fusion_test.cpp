@@ -57,7 +57,7 @@ TEST(PoseFusion, Eq1CarriesATagsPoseToThePadCentre) {
   const auto& spec = pad[3];
   ASSERT_GT(spec.platform_T_tag.translation().norm(), 0.1);
   // WHEN the tag's own pose in the camera, camera_T_platform * platform_T_tag, goes through Eq. 1
-  const Transform3<double> back = pad_pose_from_tag_eq1(camera_T_platform * spec.platform_T_tag, spec.platform_T_tag);
+  const Transform3<double> back = pad_pose_from_tag_eq1(camera_T_platform * spec.platform_T_tag, pad.tag_T_platform(3));
   // THEN it is the pad's pose again
   EXPECT_TRUE(matrices_near(back.matrix(), camera_T_platform.matrix(), 1e-12));
 }

@@ -78,11 +78,22 @@ template <typename Scalar>
 /// Norm tolerance of is_unit_quaternion: a host's attitude quaternion off 1 by more is refused.
 inline constexpr double kUnitQuaternionNormTolerance = 1e-2;
 
-/// True when q's norm is within kUnitQuaternionNormTolerance of 1 (so it normalises to the rotation
-/// the host meant; a zero or garbage quaternion does not); false for a non-finite q.
+/// When q's norm is within kUnitQuaternionNormTolerance of 1 (so it normalises to the rotation the
+/// host meant; a zero or garbage quaternion does not), normalises q in place and returns true; else
+/// (a non-finite q too) leaves q as it is and returns false. The norm is computed once.
+template <typename Scalar>
+[[nodiscard]] inline bool normalize_unit_quaternion(Quat<Scalar>& q) noexcept {
+  const Scalar n = q.norm();
+  if (!(std::abs(n - Scalar(1)) <= Scalar(kUnitQuaternionNormTolerance))) return false;
+  q.coeffs() /= n;
+  return true;
+}
+
+/// True when normalize_unit_quaternion would accept q.
 template <typename Scalar>
 [[nodiscard]] inline bool is_unit_quaternion(const Quat<Scalar>& q) noexcept {
-  return std::abs(q.norm() - Scalar(1)) <= Scalar(kUnitQuaternionNormTolerance);
+  Quat<Scalar> copy = q;  // (a const reference: Eigen's fixed-size vectorisable types are not passed by value)
+  return normalize_unit_quaternion(copy);
 }
 
 /// Nearest rotation (Frobenius) to an arbitrary 3x3 matrix, via SVD with the

@@ -41,7 +41,8 @@ struct PadTrackerParams {
   Scalar min_position_sd_m = Scalar(0.01);  ///< floor on a measurement's position sd, m
   Scalar yaw_sd_rad = Scalar(0.03);         ///< sd of a measured pad yaw, rad
   Scalar initial_velocity_sd_mps = Scalar(1.0);  ///< sd of the velocity at initialisation
-  Scalar gate_nis = Scalar(13.8);           ///< chi-square gate, 2 dof (99.9 %)
+  Scalar gate_nis = Scalar(13.8);           ///< chi-square gate on the position, 2 dof (99.9 %)
+  Scalar yaw_gate_nis = Scalar(10.8);       ///< chi-square gate on the heading, 1 dof (99.9 %)
   int reinit_after = 5;                     ///< consecutive gate rejections that re-initialise (position; yaw alike)
   double max_gap_s = 3.0;                   ///< longer without a measurement: re-initialise, s
   /// s: for this long after a position is fused, and until another one is, the track also carries its
@@ -65,6 +66,7 @@ struct PadTrackerParams {
     if (!pos(yaw_sd_rad)) return "yaw_sd_rad";
     if (!pos(initial_velocity_sd_mps)) return "initial_velocity_sd_mps";
     if (!pos(gate_nis)) return "gate_nis";
+    if (!pos(yaw_gate_nis)) return "yaw_gate_nis";
     if (reinit_after < 1) return "reinit_after";
     if (!(std::isfinite(max_gap_s) && max_gap_s > 0.0)) return "max_gap_s";
     if (!(std::isfinite(retract_window_s) && retract_window_s >= 0.0 && retract_window_s <= 60.0))
@@ -151,7 +153,7 @@ class PadTracker {
     // row goes on to the position gate (the heading track is then the one in doubt).
     const Scalar y_innov = wrap_angle<Scalar>(m.pad_yaw_rad - yaw_);
     const Scalar s_yaw = Py_(0, 0) + p_.yaw_sd_rad * p_.yaw_sd_rad;
-    const bool heading_ok = y_innov * y_innov / s_yaw <= Scalar(10.8);  // 1 dof, 99.9 %
+    const bool heading_ok = y_innov * y_innov / s_yaw <= p_.yaw_gate_nis;
     if (heading_ok) {
       yaw_rejections_ = 0;
     } else if (yaw_rejections_ + 1 < p_.reinit_after) {

@@ -38,7 +38,8 @@ struct VehicleState {
 /// (|position| components under kMaxCoordinateM, |velocity| under
 /// kMaxSpeedMps, core/magnitude.hpp: beyond them, interpolating or
 /// extrapolating two states could overflow to a non-finite setpoint) and a
-/// unit quaternion (is_unit_quaternion, core/so3.hpp; then normalised); an acceleration with any non-finite component
+/// unit quaternion (is_unit_quaternion, core/so3.hpp), which it normalises
+/// (normalize_unit_quaternion); an acceleration with any non-finite component
 /// becomes unknown (all NaN). Returns NonFinite, TimeNonFinite,
 /// InvalidArgument, InvalidRotation or Ok.
 template <typename Scalar>
@@ -50,8 +51,7 @@ template <typename Scalar>
   if (!components_below(s.p_world_m, kMaxCoordinateM) || !components_below(s.v_world_mps, kMaxSpeedMps)) {
     return Status::InvalidArgument;
   }
-  if (!is_unit_quaternion(s.world_q_body)) return Status::InvalidRotation;
-  s.world_q_body.normalize();
+  if (!normalize_unit_quaternion(s.world_q_body)) return Status::InvalidRotation;
   if (!s.a_world_mps2.allFinite()) s.a_world_mps2.setConstant(std::numeric_limits<Scalar>::quiet_NaN());
   return Status::Ok;
 }

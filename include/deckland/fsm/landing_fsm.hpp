@@ -11,6 +11,11 @@
 // knows this step) and `FsmParams` (thresholds). Heights are of the landing
 // gear's bottom above the pad surface (m, up positive); horizontal errors in
 // m; times in s.
+//
+// Unlike the estimators, the snapshot and the thresholds are not templated on
+// Scalar: the table compares, it does not integrate, and its times are
+// durations of TimeS stamps (double in every instantiation). A
+// LandingController<float> fills the snapshot from its float state.
 #pragma once
 
 #include <algorithm>

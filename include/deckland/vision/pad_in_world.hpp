@@ -45,12 +45,12 @@ template <typename Scalar>
       !at_exposure.p_world_m.allFinite() || !at_exposure.world_q_body.coeffs().allFinite()) {
     return Status::NonFinite;
   }
+  Quat<Scalar> world_q_body = at_exposure.world_q_body;
   if (!is_rotation<Scalar>(camera_T_platform.linear(), Scalar(1e-3)) ||
-      !is_rotation<Scalar>(body_T_camera.linear(), Scalar(1e-3)) ||
-      !is_unit_quaternion(at_exposure.world_q_body)) {
+      !is_rotation<Scalar>(body_T_camera.linear(), Scalar(1e-3)) || !normalize_unit_quaternion(world_q_body)) {
     return Status::InvalidRotation;
   }
-  const Mat3<Scalar> world_R_body = at_exposure.world_q_body.normalized().toRotationMatrix();
+  const Mat3<Scalar> world_R_body = world_q_body.toRotationMatrix();
   const Mat3<Scalar> world_R_camera = world_R_body * body_T_camera.linear();
   out.t_exposure = at_exposure.t;
   out.e_world_m = world_R_body * (body_T_camera * camera_T_platform.translation());

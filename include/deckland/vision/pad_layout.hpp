@@ -9,6 +9,7 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstddef>
 
@@ -61,7 +62,9 @@ class PadLayout {
     if (index_of(tag.id) >= 0) return Status::DuplicateTagId;
     Spec clean = tag;
     clean.platform_T_tag.linear() = project_to_rotation<Scalar>(tag.platform_T_tag.linear());
-    return tags_.push_back(clean) ? Status::Ok : Status::CapacityExceeded;
+    if (!tags_.push_back(clean)) return Status::CapacityExceeded;
+    tag_T_platform_[tags_.size() - 1] = inverse<Scalar>(clean.platform_T_tag);
+    return Status::Ok;
   }
 
   /// Adds a tag given as position (m) and orientation quaternion (w, x, y, z)
@@ -106,6 +109,11 @@ class PadLayout {
   [[nodiscard]] std::size_t size() const noexcept { return tags_.size(); }
   [[nodiscard]] bool empty() const noexcept { return tags_.empty(); }
   [[nodiscard]] const Spec& operator[](std::size_t i) const noexcept { return tags_[i]; }
+  /// The inverse of tag i's platform_T_tag (what Eq. 1 takes), computed once when the tag was added.
+  [[nodiscard]] const Transform3<Scalar>& tag_T_platform(std::size_t i) const noexcept {
+    DECKLAND_ASSERT(i < tags_.size());
+    return tag_T_platform_[i];
+  }
   [[nodiscard]] const Spec* begin() const noexcept { return tags_.begin(); }
   [[nodiscard]] const Spec* end() const noexcept { return tags_.end(); }
   /// Index of the tag with this id, or -1.
@@ -131,6 +139,7 @@ class PadLayout {
 
  private:
   StaticVector<Spec, Capacity> tags_;
+  std::array<Transform3<Scalar>, Capacity> tag_T_platform_{};  ///< [i]: inverse of tags_[i].platform_T_tag
   Status status_ = Status::Ok;
   int error_index_ = -1;
 };

@@ -68,11 +68,11 @@
 namespace deckland {
 
 /// Eq. 1: the pad's pose seen through one tag, camera_T_platform = camera_T_tag * tag_T_platform, where
-/// tag_T_platform is the inverse of the layout's platform_T_tag (the tag's place on the pad).
+/// tag_T_platform is the inverse of the tag's place on the pad (PadLayout::tag_T_platform).
 template <typename Scalar>
 [[nodiscard]] inline Transform3<Scalar> pad_pose_from_tag_eq1(const Transform3<Scalar>& camera_T_tag,
-                                                              const Transform3<Scalar>& platform_T_tag) noexcept {
-  return camera_T_tag * inverse<Scalar>(platform_T_tag);
+                                                              const Transform3<Scalar>& tag_T_platform) noexcept {
+  return camera_T_tag * tag_T_platform;
 }
 
 enum class FusionMethod : std::uint8_t { PaperLinear, Robust, Joint };
@@ -389,11 +389,12 @@ class PoseFusion {
   // one reprojects worse than max_tag_rms_px.
   Status solve_candidates(TagWork& tw, const Observation& o, const PlanarPoseParams<Scalar>& pp) const noexcept {
     const auto& spec = layout_[static_cast<std::size_t>(tw.layout_index)];
+    const Transform3<Scalar>& tag_T_platform = layout_.tag_T_platform(static_cast<std::size_t>(tw.layout_index));
     tw.planar = solve_planar_pose<Scalar>(o.corners_px, spec.size_m, camera_, pp);
     if (tw.planar.status != Status::Ok) return tw.planar.status;
     if (!(tw.planar.solutions[0].rms_px <= params_.max_tag_rms_px)) return Status::DegenerateGeometry;
     for (std::size_t s = 0; s < 2; ++s) {
-      tw.cand[s].camera_T_platform = pad_pose_from_tag_eq1(tw.planar.solutions[s].camera_T_tag, spec.platform_T_tag);
+      tw.cand[s].camera_T_platform = pad_pose_from_tag_eq1(tw.planar.solutions[s].camera_T_tag, tag_T_platform);
       tw.cand[s].q = Quat<Scalar>(tw.cand[s].camera_T_platform.linear());
     }
     return Status::Ok;
@@ -723,12 +724,13 @@ class PoseFusion {
     }
     const TagWork& tb = w.tag[big];
     const auto& spec = layout_[static_cast<std::size_t>(tb.layout_index)];
+    const Transform3<Scalar>& tag_T_platform = layout_.tag_T_platform(static_cast<std::size_t>(tb.layout_index));
     PlanarPoseParams<Scalar> pp = params_.planar;
     pp.refine = false;
     const PlanarPoseResult<Scalar> planar = solve_planar_pose<Scalar>(w.obs[big].corners_px, spec.size_m, camera_, pp);
     if (planar.status != Status::Ok) return false;
     for (const auto& sol : planar.solutions) {
-      if (joint_from_seed(res, w, X, u, n, pad_pose_from_tag_eq1(sol.camera_T_tag, spec.platform_T_tag),
+      if (joint_from_seed(res, w, X, u, n, pad_pose_from_tag_eq1(sol.camera_T_tag, tag_T_platform),
                           JointSeed::LargestTag))
         return true;
     }
