@@ -1385,8 +1385,10 @@ class LandingController {
         // by decimetres within a second (sea state 3); and on a range sensor heard lately, or the
         // rule above backs it off on its first tick
         if (have_meas_ && e_xy_.norm() <= p_.fsm.compensation_radius_m &&
-            snap_.vision_age_s <= p_.final_descent_max_vision_age_s && range_heard(t) && touchdown_window_open(t))
+            snap_.vision_age_s <= p_.final_descent_max_vision_age_s && range_heard(t) && touchdown_window_open(t)) {
           comp_phase_ = 2;
+          t_final_deadline_ = t + final_descent_duration_s() + p_.final_descent_overrun_s;
+        }
         break;
       case 3:  // back off: climb while re-centring, then approach again
         h_rate = h_ref_ < backoff_height ? p_.backoff_climb_mps : Scalar(0);
@@ -1398,6 +1400,13 @@ class LandingController {
         h_rate = -p_.touchdown_speed_mps;
         // drifting off the pad before the gear is down: back to the hold height and wait again
         if (h_ref_ > Scalar(0.05) && have_meas_ && e_xy_.norm() > Scalar(2) * p_.fsm.compensation_radius_m) {
+          comp_phase_ = 0;
+          t_hold_start_ = t;
+        }
+        // not down final_descent_overrun_s after the planned end, over a deck falling away: it passed
+        // its crest and the descent chases it (Params::final_descent_overrun_s); back to the hold
+        // height and wait for the next crest
+        if (comp_phase_ == 2 && t > t_final_deadline_ && deck_vz_ > p_.final_descent_overrun_min_fall_mps) {
           comp_phase_ = 0;
           t_hold_start_ = t;
         }
@@ -1477,6 +1486,11 @@ class LandingController {
     return heave_now_.a_deck_z_mps2();
   }
 
+  // s, the final descent's planned duration from the reference now: down to 2 cm under the deck
+  [[nodiscard]] Scalar final_descent_duration_s() const noexcept {
+    return (h_ref_ + Scalar(0.02)) / p_.touchdown_speed_mps;
+  }
+
   // Time the contact at a crest of the heave: the deck's highest point, where
   // its vertical speed passes through zero and it starts to fall away (a
   // vehicle lagging its motion then meets it softer, not harder as at a
@@ -1487,8 +1501,7 @@ class LandingController {
   bool touchdown_window_open(TimeS t) const noexcept {
     if (t - t_hold_start_ >= p_.max_touchdown_wait_s) return true;
     if (!p_.deck_prediction) return t - t_hold_start_ >= p_.untimed_hold_s;
-    // how long the reference takes down to 2 cm under the deck
-    const Scalar duration = (h_ref_ + Scalar(0.02)) / p_.touchdown_speed_mps;
+    const Scalar duration = final_descent_duration_s();
     const Scalar tol = p_.touchdown_timing_tol_s;
     if (deck_.healthy()) {
       // the first predicted crest: the predicted deck velocity (NED down) turns from < 0 (rising) to >= 0;
@@ -1563,6 +1576,7 @@ class LandingController {
   bool search_fix0_ok_ = false;                       ///< search_fix0_ is a fix (else none had come yet)
   Setpoint<Scalar> last_sp_;
   TimeS t_last_step_ = 0, t_state_entry_ = 0, t_last_vision_ = 0, t_last_frame_ = 0, t_vessel_fix_ = 0;
+  TimeS t_final_deadline_ = std::numeric_limits<double>::infinity();  ///< phase 2 ends here if not down
   TimeS t_contact_since_ = 0, t_contact_msg_ = 0, t_hold_start_ = 0, t_snap_ = std::numeric_limits<double>::quiet_NaN();
   TimeS t_centred_frame_ = std::numeric_limits<double>::quiet_NaN();
   TimeS t_dead_zone_ = std::numeric_limits<double>::quiet_NaN();  ///< newest range reading in the dead zone

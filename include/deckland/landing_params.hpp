@@ -187,6 +187,16 @@ struct LandingParams {
   Scalar untimed_hold_s = Scalar(1);
   /// Longest wait for a quiet moment before descending anyway, s.
   Scalar max_touchdown_wait_s = Scalar(8);
+  /// s: a final descent that has not met the deck this long after its planned end (its height
+  /// reference down to 2 cm under the deck at touchdown_speed_mps), over a deck falling at more than
+  /// final_descent_overrun_min_fall_mps, goes back to the hold height and waits for the next crest.
+  /// The deck has passed its crest, and the vehicle chases it down: in the missed pads of sea state 4
+  /// the gear met the deck 1.3-2.1 s after the crest, the camera's last tag 0.4-0.8 s before contact,
+  /// while the pad swayed 0.4-0.5 m out from under it. Over a still deck it never fires, so an
+  /// autopilot that lags the descent still lands. Infinity: off.
+  Scalar final_descent_overrun_s = Scalar(0.6);
+  /// m/s (NED, down): how fast the deck must be falling for final_descent_overrun_s to end a descent.
+  Scalar final_descent_overrun_min_fall_mps = Scalar(0.1);
   /// m: outside Compensation and Landing the setpoint never puts the gear
   /// lower than this above the deck as it is now (heave filter), and follows
   /// a rising deck with its velocity fed forward; Ascending (a retry) thus
@@ -563,6 +573,8 @@ struct LandingParams {
       return {"", "final_descent_coast_min_height_m"};
     if (!(std::isfinite(max_touchdown_wait_s) && max_touchdown_wait_s >= Scalar(0))) return {"", "max_touchdown_wait_s"};
     if (!pos(touchdown_timing_tol_s)) return {"", "touchdown_timing_tol_s"};
+    if (!(final_descent_overrun_s >= Scalar(0))) return {"", "final_descent_overrun_s"};  // NaN too
+    if (!std::isfinite(final_descent_overrun_min_fall_mps)) return {"", "final_descent_overrun_min_fall_mps"};
     if (!(std::isfinite(crest_min_decel_mps2) && crest_min_decel_mps2 >= Scalar(0))) return {"", "crest_min_decel_mps2"};
     if (!(std::isfinite(untimed_hold_s) && untimed_hold_s >= Scalar(0))) return {"", "untimed_hold_s"};
     if (!pos(autopilot_z_p)) return {"", "autopilot_z_p"};

@@ -2232,9 +2232,12 @@ TEST(LandingControllerScenario, AVehicleHeldBackInTheFinalDescentFindsItsSetpoin
     EXPECT_FALSE(backed_off) << events_string(h.c);  // (the lead was measured in one final descent)
     return o;
   };
-  Params off;
+  // (held 5 s, past final_descent_overrun_s's deadline: that rule is off, the lead limit is tested)
+  Params on;
+  on.final_descent_overrun_s = kInf;
+  Params off = on;
   off.final_descent_max_lead_m = 0.0;
-  const Outcome with = fly(Params()), without = fly(off);
+  const Outcome with = fly(on), without = fly(off);
   std::printf("setpoint lead %.3f m (%.3f without the limit), contact %.2f m/s (%.2f)\n", with.max_lead_m,
               without.max_lead_m, with.contact_speed_mps, without.contact_speed_mps);
   // THEN the setpoint never goes more than final_descent_max_lead_m (0.2 m) below the vehicle (its
@@ -2316,6 +2319,55 @@ TEST(LandingControllerScenario, AHoldDoesNotStartTheFinalDescentOnASilentRangeSe
   ASSERT_TRUE(h.run_until([&] { return h.c.telemetry().compensation_phase == 2; }, 1.0)) << events_string(h.c);
   EXPECT_TRUE(h.run_until_state(LandingState::Landed, 20.0)) << events_string(h.c);
   EXPECT_EQ(h.bad_setpoints, 0);
+}
+
+TEST(LandingControllerScenario, AFinalDescentThatOverrunsItsPlanOverAFallingDeckGoesBackToTheHold) {
+  for (const bool falling : {true, false}) {
+    SCOPED_TRACE(falling ? "deck falling" : "deck still");
+    // GIVEN a vehicle holding 0.3 m over a still deck, its touchdown window opening after
+    // max_touchdown_wait_s (3 s), and its final descent started
+    Params params;
+    params.max_touchdown_wait_s = 3.0;
+    Host h = host_in_tracking(18, params);
+    reach_compensation(h);
+    ASSERT_TRUE(h.run_until([&] { return h.c.telemetry().compensation_phase == 1; }, 20.0)) << events_string(h.c);
+    ASSERT_TRUE(h.run_until([&] { return h.c.telemetry().compensation_phase == 2; }, 5.0)) << events_string(h.c);
+    const double t_start = h.t();
+    // (planned: the 0.3 m reference down to 2 cm under the deck at touchdown_speed_mps)
+    const double planned_s = (params.hold_height_m + 0.02) / params.touchdown_speed_mps;
+    const double deadline_s = planned_s + params.final_descent_overrun_s;
+    // WHEN the vehicle stops descending (its autopilot holds it where it is), and the deck either
+    // falls away at 0.2 m/s (past its crest) or stays still (an autopilot lagging the descent)
+    h.follow = false;
+    if (falling) {
+      h.deck.fall_from_s = h.t();
+      h.deck.fall_mps = 0.2;
+    }
+    double t_end = kNaN;
+    int backoffs = 0;
+    const bool ended = h.run_until([&] {
+      backoffs += h.c.telemetry().compensation_phase == 3;
+      if (h.c.telemetry().compensation_phase != 2) t_end = h.t();
+      return std::isfinite(t_end);
+    }, deadline_s + 1.0);
+    EXPECT_EQ(backoffs, 0) << to_string(h.c.telemetry().backoff_reason);
+    EXPECT_EQ(h.c.state(), LandingState::Compensation);
+    EXPECT_EQ(h.c.retries(), 0);
+    if (!falling) {
+      // THEN over the still deck the final descent goes on past its deadline
+      EXPECT_FALSE(ended) << "ended after " << t_end - t_start << " s\n" << events_string(h.c);
+      continue;
+    }
+    // THEN over the falling deck it ends final_descent_overrun_s after its planned end (within a
+    // step), back to the hold height (phase 0, then the hold), with no back-off and no retry
+    ASSERT_TRUE(ended) << events_string(h.c);
+    EXPECT_NEAR(t_end - t_start, deadline_s, 0.03);
+    h.follow = true;
+    ASSERT_TRUE(h.run_until([&] { return h.c.telemetry().compensation_phase == 1; }, 3.0)) << events_string(h.c);
+    // AND once the vehicle follows again it lands on a later window
+    EXPECT_TRUE(h.run_until_state(LandingState::Landed, 20.0)) << events_string(h.c);
+    EXPECT_EQ(h.bad_setpoints, 0);
+  }
 }
 
 TEST(LandingControllerScenario, ABackOffThatEndsCompensationLeavesNoReasonBehind) {
@@ -2513,6 +2565,7 @@ TEST(LandingControllerScenario, ARangeGapInCompensationIsBridgedByTheWavePredict
 Host host_in_dead_zone(bool bounds, double heave_amp_m) {
   Params params;
   if (!bounds) params.dead_zone_floor_age_s = 0.0;
+  params.final_descent_overrun_s = kInf;  // the deck falls as fast as the vehicle descends: the bounds are tested
   params.deck_predictor.warmup_s = 3.0;
   Host h = host_in_tracking(20, params);
   h.deck.heave_amp_m = heave_amp_m;
