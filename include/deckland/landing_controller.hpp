@@ -1398,17 +1398,17 @@ class LandingController {
         break;
       default:  // final descent through the blind zone, until contact
         h_rate = -p_.touchdown_speed_mps;
-        // drifting off the pad before the gear is down: back to the hold height and wait again
-        if (h_ref_ > Scalar(0.05) && have_meas_ && e_xy_.norm() > Scalar(2) * p_.fsm.compensation_radius_m) {
-          comp_phase_ = 0;
-          t_hold_start_ = t;
-        }
-        // not down final_descent_overrun_s after the planned end, over a deck falling away: it passed
-        // its crest and the descent chases it (Params::final_descent_overrun_s); back to the hold
-        // height and wait for the next crest
-        if (comp_phase_ == 2 && t > t_final_deadline_ && deck_vz_ > p_.final_descent_overrun_min_fall_mps) {
-          comp_phase_ = 0;
-          t_hold_start_ = t;
+        // back to the hold height, to wait for the next crest: drifting off the pad before the gear is
+        // down; or not down final_descent_overrun_s after the planned end over a deck falling away (it
+        // passed its crest and the descent chases it: Params::final_descent_overrun_s)
+        {
+          const bool drifting =
+              h_ref_ > Scalar(0.05) && have_meas_ && e_xy_.norm() > Scalar(2) * p_.fsm.compensation_radius_m;
+          const bool overrun = t > t_final_deadline_ && deck_vz_ > p_.final_descent_overrun_min_fall_mps;
+          if (drifting || overrun) {
+            comp_phase_ = 0;
+            t_hold_start_ = t;
+          }
         }
         break;
     }
